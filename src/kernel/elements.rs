@@ -1,0 +1,186 @@
+//! The elements: 2D discs in struct-of-arrays layout (paper 2.2, 2.3).
+//!
+//! Sign conventions follow the paper: x to the right, z upward, the rotation phi positive
+//! counterclockwise. Velocities are those of the integrator in use: the paper's scheme stores
+//! v(t), the leapfrog scheme v(t - dt/2) (see `integrators.rs`).
+
+use super::material::Material;
+
+/// How an element moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Motion {
+    /// An inner element: moves under the forces on it (2.3.1).
+    Free,
+    /// A support element moved at a prescribed velocity (m/s); zero is a fixed support.
+    /// It does not rotate. The forces on it are the reactions of the model.
+    Prescribed { vx: f64, vz: f64 },
+    /// An element held by a restoring spring (and dashpot) to an anchor point that moves at a
+    /// set velocity: the paper's walls "allowed to deflect under a displacement-proportional
+    /// restoring force" (4.2, 4.3). Otherwise free.
+    Anchored(Anchor),
+}
+
+/// The anchor of a [`Motion::Anchored`] element.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Anchor {
+    /// Anchor position, m.
+    pub x: f64,
+    /// Anchor position, m.
+    pub z: f64,
+    /// Anchor velocity, m/s.
+    pub vx: f64,
+    /// Anchor velocity, m/s.
+    pub vz: f64,
+    /// Restoring spring, N/m (isotropic).
+    pub stiffness: f64,
+    /// Restoring dashpot on the element's velocity relative to the anchor, N s/m.
+    pub damping: f64,
+}
+
+impl Motion {
+    /// A support held in place.
+    pub const FIXED: Motion = Motion::Prescribed { vx: 0.0, vz: 0.0 };
+
+    /// Whether this is a support element (prescribed or anchored), not an inner element.
+    pub fn is_support(&self) -> bool {
+        !matches!(self, Motion::Free)
+    }
+}
+
+/// All elements of a model, one array per quantity.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ElementSet {
+    /// Centre x, m.
+    pub x: Vec<f64>,
+    /// Centre z, m.
+    pub z: Vec<f64>,
+    /// Rotation phi, rad, counterclockwise.
+    pub phi: Vec<f64>,
+    /// Velocity du/dt, m/s.
+    pub vx: Vec<f64>,
+    /// Velocity dw/dt, m/s.
+    pub vz: Vec<f64>,
+    /// Angular velocity dphi/dt, rad/s.
+    pub omega: Vec<f64>,
+    /// Displacement increment of the last step, Delta u_i (2.3.4a), m.
+    pub step_dx: Vec<f64>,
+    /// Displacement increment of the last step, Delta w_i (2.3.4b), m.
+    pub step_dz: Vec<f64>,
+    /// Rotation increment of the last step, Delta phi_i (2.3.4c), rad.
+    pub step_dphi: Vec<f64>,
+    /// Radius r_i, m.
+    pub radius: Vec<f64>,
+    /// Mass m_i = rho*pi*r^2 (2.3.2a), kg.
+    pub mass: Vec<f64>,
+    /// Moment of inertia I_i = rho*pi*r^4/2 (2.3.2b), kg m^2.
+    pub inertia: Vec<f64>,
+    /// Division (the paper's NTYPE), an index into the model's materials.
+    pub division: Vec<u32>,
+    /// How each element moves.
+    pub motion: Vec<Motion>,
+}
+
+impl ElementSet {
+    /// Number of elements.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are no elements.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Adds an element at rest with mass and inertia from its division's density (2.3.2).
+    /// Returns its index.
+    pub fn push(
+        &mut self,
+        x: f64,
+        z: f64,
+        radius: f64,
+        division: u32,
+        material: &Material,
+        motion: Motion,
+    ) -> u32 {
+        let index = self.len() as u32;
+        self.x.push(x);
+        self.z.push(z);
+        self.phi.push(0.0);
+        self.vx.push(0.0);
+        self.vz.push(0.0);
+        self.omega.push(0.0);
+        self.step_dx.push(0.0);
+        self.step_dz.push(0.0);
+        self.step_dphi.push(0.0);
+        self.radius.push(radius);
+        self.mass.push(material.disc_mass(radius));
+        self.inertia.push(material.disc_inertia(radius));
+        self.division.push(division);
+        self.motion.push(motion);
+        index
+    }
+
+    /// Sets the velocity of a free or prescribed element (a prescribed element's drive too).
+    pub fn set_velocity(&mut self, index: usize, vx: f64, vz: f64) {
+        self.vx[index] = vx;
+        self.vz[index] = vz;
+        if let Motion::Prescribed { .. } = self.motion[index] {
+            self.motion[index] = Motion::Prescribed { vx, vz };
+        }
+    }
+
+    /// Checks lengths, finiteness and ranges; the message names the element and the quantity.
+    pub fn validate(&self, divisions: usize) -> Result<(), String> {
+        let n = self.len();
+        let lengths = [
+            self.z.len(),
+            self.phi.len(),
+            self.vx.len(),
+            self.vz.len(),
+            self.omega.len(),
+            self.step_dx.len(),
+            self.step_dz.len(),
+            self.step_dphi.len(),
+            self.radius.len(),
+            self.mass.len(),
+            self.inertia.len(),
+            self.division.len(),
+            self.motion.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(format!("element arrays differ in length: {n} and {lengths:?}"));
+        }
+        for i in 0..n {
+            let state = [
+                ("x", self.x[i]),
+                ("z", self.z[i]),
+                ("phi", self.phi[i]),
+                ("vx", self.vx[i]),
+                ("vz", self.vz[i]),
+                ("omega", self.omega[i]),
+            ];
+            for (name, value) in state {
+                if !value.is_finite() {
+                    return Err(format!("element {i}: {name} = {value} is not finite"));
+                }
+            }
+            let positive = [
+                ("radius", self.radius[i]),
+                ("mass", self.mass[i]),
+                ("inertia", self.inertia[i]),
+            ];
+            for (name, value) in positive {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(format!("element {i}: {name} = {value} must be finite and > 0"));
+                }
+            }
+            if self.division[i] as usize >= divisions {
+                return Err(format!(
+                    "element {i}: division {} but the model has {divisions} divisions",
+                    self.division[i]
+                ));
+            }
+        }
+        Ok(())
+    }
+}

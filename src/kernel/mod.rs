@@ -1,0 +1,26 @@
+//! The EDEM kernel: the physics of paper sections 2 and 3, pure computation (no files, no
+//! clocks, no printing). State lives in struct-of-arrays sets; [`Simulation::step`] is the
+//! cycle.
+
+pub mod contact_law;
+pub mod effects;
+pub mod element_pass;
+pub mod elements;
+pub mod integrators;
+pub mod lattice;
+pub mod material;
+pub mod neighbours;
+pub mod pair_pass;
+pub mod pore_law;
+pub mod pore_springs;
+pub mod simulation;
+pub mod timestep;
+
+pub use effects::Effects;
+pub use elements::{Anchor, ElementSet, Motion};
+pub use integrators::Integrator;
+pub use lattice::{Lattice, LatticeSupports, square_lattice};
+pub use material::{ContactConstants, Material, Strength, WaveSpeedMaterial};
+pub use pore_springs::{BreakCause, BreakEvent, PoreSpringSet, PoreState};
+pub use simulation::{KernelError, STANDARD_GRAVITY, SceneConfig, Simulation, StepReport};
+pub use timestep::StabilityBound;

@@ -1,0 +1,213 @@
+//! The pore spring's force law and fracture criteria (paper 2.4.2, 2.5).
+//!
+//! Intact (state 1): normal force from the change of length, k_pn*(L - R), in tension and in
+//! compression (2.5.1, 2.5.4); shear force k_ps*c'_s from the tangential offset of the two
+//! elements since the spring was set, rotation included (2.5.2, 2.5.3, 2.5.5), in total form so
+//! it does not drift; dashpots c_pn, c_ps on the relative velocity (3.1.6c, d).
+//!
+//! It cracks (to state 2) in tension when R >= beta*L (2.4.4), or in shear when |f_ps| exceeds
+//! C + mu*f_pn under compression (2.4.5, 2.5.6) or C under tension (2.5.7); then the shear force
+//! becomes tau_c for that step (2.4.2.2).
+//!
+//! Cracked (state 2): only compression, k_pn*(L - R) while R < L; shear only under compression,
+//! as friction: incremental, capped at mu*f_pn with the dashpot dropped while sliding, like an
+//! element contact (2.4.2). Never tension.
+
+use super::contact_law::PairGeometry;
+use super::material::Material;
+use super::pore_springs::{BreakCause, PoreState};
+
+/// Constants of the pore springs of one division.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct PoreConstants {
+    /// k_pn, N/m.
+    pub normal_stiffness: f64,
+    /// k_ps, N/m.
+    pub shear_stiffness: f64,
+    /// c_pn, N s/m.
+    pub normal_damping: f64,
+    /// c_ps, N s/m.
+    pub shear_damping: f64,
+    /// beta.
+    pub critical_strain: f64,
+    /// C, N.
+    pub cohesion: f64,
+    /// mu.
+    pub friction: f64,
+}
+
+impl PoreConstants {
+    /// The pore-spring constants of a division.
+    pub fn of(m: &Material) -> PoreConstants {
+        PoreConstants {
+            normal_stiffness: m.pore_normal_stiffness,
+            shear_stiffness: m.pore_shear_stiffness,
+            normal_damping: m.pore_normal_damping,
+            shear_damping: m.pore_shear_damping,
+            critical_strain: m.critical_strain,
+            cohesion: m.cohesion,
+            friction: m.friction,
+        }
+    }
+}
+
+/// What a pore spring did in one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoreResponse {
+    /// Normal force, compression positive, N (dashpot included).
+    pub normal: f64,
+    /// Shear force, N (dashpot included).
+    pub shear: f64,
+    /// Set when the spring cracked in this step: the cause and the intact spring's elastic
+    /// normal and shear forces at the break.
+    pub broke: Option<(BreakCause, f64, f64)>,
+}
+
+/// One step of a pore spring. `rest_length` is L, `offset` the signed tangential offset c'_s of
+/// (2.5.3) (used while intact), `state` and `cracked_shear` its state and frictional history,
+/// `rate` 1/dt.
+#[inline(always)]
+pub fn pore_spring<const DASHPOT: bool>(
+    geometry: &PairGeometry,
+    rest_length: f64,
+    offset: f64,
+    constants: &PoreConstants,
+    rate: f64,
+    state: &mut PoreState,
+    cracked_shear: &mut f64,
+) -> PoreResponse {
+    let r = geometry.distance;
+    let elastic_normal = constants.normal_stiffness * (rest_length - r); // (2.5.1, 2.5.4)
+    let mut broke = None;
+    if *state == PoreState::Intact {
+        let elastic_shear = constants.shear_stiffness * offset; // (2.5.5)
+        let limit = if elastic_normal > 0.0 {
+            constants.cohesion + constants.friction * elastic_normal // (2.4.5, 2.5.6)
+        } else {
+            constants.cohesion // (2.5.7)
+        };
+        if r >= constants.critical_strain * rest_length {
+            broke = Some((BreakCause::Tension, elastic_normal, elastic_shear)); // (2.4.4)
+            *state = PoreState::Cracked;
+            *cracked_shear = 0.0;
+        } else if elastic_shear.abs() > limit {
+            broke = Some((BreakCause::Shear, elastic_normal, elastic_shear));
+            *state = PoreState::Cracked;
+            // "the force acting tangentially on the pore-spring becomes tau_c" (2.4.2.2)
+            let tau_c = limit.copysign(elastic_shear);
+            *cracked_shear = tau_c;
+            return PoreResponse {
+                normal: elastic_normal.max(0.0),
+                shear: tau_c,
+                broke,
+            };
+        } else {
+            let (normal, shear) = if DASHPOT {
+                (
+                    elastic_normal + constants.normal_damping * geometry.approach * rate,
+                    elastic_shear + constants.shear_damping * geometry.slip * rate,
+                )
+            } else {
+                (elastic_normal, elastic_shear)
+            };
+            return PoreResponse {
+                normal,
+                shear,
+                broke,
+            };
+        }
+    }
+    // State 2: compression only, friction under compression (2.4.2).
+    if elastic_normal <= 0.0 {
+        *cracked_shear = 0.0;
+        return PoreResponse {
+            normal: 0.0,
+            shear: 0.0,
+            broke,
+        };
+    }
+    let mut elastic_shear = *cracked_shear + constants.shear_stiffness * geometry.slip;
+    let limit = constants.friction * elastic_normal;
+    let sliding = elastic_shear.abs() > limit;
+    if sliding {
+        elastic_shear = limit.copysign(elastic_shear);
+    }
+    *cracked_shear = elastic_shear;
+    let (normal, shear) = if DASHPOT {
+        let shear_dashpot = if sliding {
+            0.0
+        } else {
+            constants.shear_damping * geometry.slip * rate
+        };
+        (
+            elastic_normal + constants.normal_damping * geometry.approach * rate,
+            elastic_shear + shear_dashpot,
+        )
+    } else {
+        (elastic_normal, elastic_shear)
+    };
+    PoreResponse {
+        normal,
+        shear,
+        broke,
+    }
+}
+
+/// The signed tangential offset c'_s of an intact pore spring (2.5.2, 2.5.3): the motion of i
+/// relative to j across the current direction since the spring was set, plus
+/// r_i*phi_i + r_j*phi_j measured from its value then. With `rest` the vector from i to j when
+/// the spring was set and t the current tangent, the translational part is rest.t.
+#[inline(always)]
+pub fn shear_offset(geometry: &PairGeometry, rest_dx: f64, rest_dz: f64, rotation: f64) -> f64 {
+    -rest_dx * geometry.nz + rest_dz * geometry.nx + rotation
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: PoreConstants = PoreConstants {
+        normal_stiffness: 1e8,
+        shear_stiffness: 1e8,
+        normal_damping: 0.0,
+        shear_damping: 0.0,
+        critical_strain: 1.1,
+        cohesion: 1e5,
+        friction: 0.5,
+    };
+
+    fn at(distance: f64) -> PairGeometry {
+        PairGeometry::new(distance, 0.0, 0.0, 0.0, 0.0)
+    }
+
+    #[test]
+    fn intact_spring_pulls_in_tension_and_cracks_at_beta_l() {
+        let (mut s, mut h) = (PoreState::Intact, 0.0);
+        let r = pore_spring::<false>(&at(2.1), 2.0, 0.0, &P, 1e4, &mut s, &mut h);
+        assert!((r.normal + 1e7).abs() < 1e-3);
+        assert!(r.broke.is_none());
+        let r = pore_spring::<false>(&at(2.2), 2.0, 0.0, &P, 1e4, &mut s, &mut h);
+        assert_eq!(r.broke.map(|b| b.0), Some(BreakCause::Tension));
+        assert_eq!((r.normal, s), (0.0, PoreState::Cracked));
+    }
+
+    #[test]
+    fn shear_cracks_above_cohesion_plus_friction_and_becomes_tau_c() {
+        let (mut s, mut h) = (PoreState::Intact, 0.0);
+        // compression 1e8*0.01 = 1e6 N: limit 1e5 + 0.5e6 = 6e5 N; offset 7e-3 m gives 7e5 N.
+        let r = pore_spring::<false>(&at(1.99), 2.0, 7e-3, &P, 1e4, &mut s, &mut h);
+        let (cause, fpn, fps) = r.broke.unwrap();
+        assert_eq!(cause, BreakCause::Shear);
+        assert!((fpn - 1e6).abs() < 1e-6 && (fps - 7e5).abs() < 1e-6);
+        assert!((r.shear - 6e5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn cracked_spring_carries_compression_but_never_tension() {
+        let (mut s, mut h) = (PoreState::Cracked, 0.0);
+        let r = pore_spring::<false>(&at(1.9), 2.0, 0.0, &P, 1e4, &mut s, &mut h);
+        assert!((r.normal - 1e7).abs() < 1e-6);
+        let r = pore_spring::<false>(&at(2.05), 2.0, 0.0, &P, 1e4, &mut s, &mut h);
+        assert_eq!((r.normal, r.shear), (0.0, 0.0));
+    }
+}

@@ -1,0 +1,347 @@
+//! The model and its time step: [`Simulation::step`] is the EDEM cycle of paper 2.2-2.3.
+//!
+//! Determinism: the pair pass evaluates each pair once into its own slot; the element pass sums
+//! each element's slots in a fixed order (pore springs by index, then contacts by index); the
+//! only reductions across threads are a maximum and an integer count, which do not depend on
+//! order. A step therefore gives the same bits on any number of threads.
+
+use super::effects::Effects;
+use super::element_pass::{ElementInputs, element_pass};
+use super::elements::ElementSet;
+use super::integrators::Integrator;
+use super::material::{ContactConstants, Material};
+use super::neighbours::Neighbours;
+use super::pair_pass::{PairInputs, bond_pass, contact_pass, dispatch};
+use super::pore_law::PoreConstants;
+use super::pore_springs::{BreakEvent, PoreSpringSet};
+use super::timestep::{StabilityBound, StabilityInputs, stability_bound};
+
+/// Standard gravity, m/s^2.
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// How a scene is integrated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneConfig {
+    /// Time step, s.
+    pub dt: f64,
+    /// The scheme (default: `Verlet`).
+    pub integrator: Integrator,
+    /// The physics computed.
+    pub effects: Effects,
+    /// g, m/s^2, when `effects.gravity` (default: 9.80665).
+    pub gravity: f64,
+    /// eta, 1/s, when `effects.global_damping` (default: 0).
+    pub global_damping: f64,
+    /// Verlet skin of the neighbour list, m (default: 0.1 of the smallest radius, set by
+    /// [`SceneConfig::new`] callers as they like).
+    pub skin: f64,
+    /// Run even if dt is above the stability bound (default: false).
+    pub allow_unstable_dt: bool,
+}
+
+impl SceneConfig {
+    /// A configuration with the given dt and skin and the defaults above.
+    pub fn new(dt: f64, skin: f64) -> SceneConfig {
+        SceneConfig {
+            dt,
+            integrator: Integrator::Verlet,
+            effects: Effects::default(),
+            gravity: STANDARD_GRAVITY,
+            global_damping: 0.0,
+            skin,
+            allow_unstable_dt: false,
+        }
+    }
+}
+
+/// Why a scene cannot run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum KernelError {
+    /// A parameter or the state is out of range; the message names it.
+    Invalid(String),
+    /// dt is above the stability bound.
+    UnstableTimeStep(String),
+}
+
+impl std::fmt::Display for KernelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            KernelError::Invalid(m) | KernelError::UnstableTimeStep(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for KernelError {}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct StepReport {
+    /// Pore springs that cracked in this step.
+    pub breaks: u32,
+    /// Whether the neighbour list was rebuilt at its start.
+    pub rebuilt: bool,
+}
+
+/// An EDEM model being integrated.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    /// The elements.
+    pub elements: ElementSet,
+    /// The pore springs.
+    pub pore_springs: PoreSpringSet,
+    materials: Vec<Material>,
+    config: SceneConfig,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// The neighbour lists.
+    pub neighbours: Neighbours,
+    /// Each element's pair resultant [FX, FZ, M] of the last step (2.2.13 without gravity and
+    /// anchors): the reactions of support elements.
+    pub force: Vec<[f64; 3]>,
+    pair_force: Vec<[f64; 4]>,
+    contact_table: Vec<ContactConstants>,
+    pore_table: Vec<PoreConstants>,
+    needs_rebuild: bool,
+    events: Vec<BreakEvent>,
+}
+
+impl Simulation {
+    /// A simulation of these elements and pore springs. Refuses bad parameters and a dt above
+    /// the stability bound (unless `config.allow_unstable_dt`).
+    pub fn new(
+        elements: ElementSet,
+        pore_springs: PoreSpringSet,
+        materials: Vec<Material>,
+        config: SceneConfig,
+    ) -> Result<Simulation, KernelError> {
+        if materials.is_empty() {
+            return Err(KernelError::Invalid("a model needs at least one division".into()));
+        }
+        for (d, m) in materials.iter().enumerate() {
+            m.validate().map_err(|e| KernelError::Invalid(format!("division {d}: {e}")))?;
+        }
+        elements.validate(materials.len()).map_err(KernelError::Invalid)?;
+        for (name, v) in [("dt", config.dt), ("skin", config.skin)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(KernelError::Invalid(format!("{name} = {v}: must be finite and > 0")));
+            }
+        }
+        for (name, v) in [("gravity", config.gravity), ("global_damping", config.global_damping)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(KernelError::Invalid(format!("{name} = {v}: must be finite and >= 0")));
+            }
+        }
+        let n = elements.len() as u32;
+        if pore_springs.i.iter().chain(&pore_springs.j).any(|&k| k >= n) {
+            return Err(KernelError::Invalid("a pore spring names a missing element".into()));
+        }
+        let neighbours = Neighbours::new(&elements, &pore_springs, config.skin);
+        let mut sim = Simulation {
+            force: vec![[0.0; 3]; elements.len()],
+            elements,
+            pore_springs,
+            materials,
+            config,
+            time: 0.0,
+            step: 0,
+            neighbours,
+            pair_force: Vec::new(),
+            contact_table: Vec::new(),
+            pore_table: Vec::new(),
+            needs_rebuild: true,
+            events: Vec::new(),
+        };
+        sim.rebuild_tables();
+        sim.neighbours.rebuild(&sim.elements, &sim.pore_springs);
+        sim.needs_rebuild = false;
+        let bound = sim.stability();
+        if let Some(message) = bound.refusal(config.dt)
+            && !config.allow_unstable_dt
+        {
+            return Err(KernelError::UnstableTimeStep(message));
+        }
+        Ok(sim)
+    }
+
+    /// The divisions' materials.
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SceneConfig {
+        &self.config
+    }
+
+    /// Changes a division's material between steps (stages lower beta and C over time).
+    pub fn set_material(&mut self, division: usize, material: Material) -> Result<(), KernelError> {
+        material
+            .validate()
+            .map_err(|e| KernelError::Invalid(format!("division {division}: {e}")))?;
+        let slot = self.materials.get_mut(division).ok_or_else(|| {
+            KernelError::Invalid(format!("division {division} does not exist"))
+        })?;
+        *slot = material;
+        self.rebuild_tables();
+        Ok(())
+    }
+
+    /// Sets the global damping eta (1/s), used while `effects.global_damping` is on.
+    pub fn set_global_damping(&mut self, eta: f64) {
+        self.config.global_damping = eta.max(0.0);
+    }
+
+    /// Turns effects on or off between steps.
+    pub fn set_effects(&mut self, effects: Effects) {
+        self.config.effects = effects;
+    }
+
+    fn rebuild_tables(&mut self) {
+        let d = self.materials.len();
+        self.contact_table = (0..d * d)
+            .map(|k| ContactConstants::between(&self.materials[k / d], &self.materials[k % d]))
+            .collect();
+        self.pore_table = self.materials.iter().map(PoreConstants::of).collect();
+    }
+
+    /// The time-step bound of the scene as it is now.
+    pub fn stability(&self) -> StabilityBound {
+        stability_bound(&StabilityInputs {
+            elements: &self.elements,
+            pores: &self.pore_springs,
+            contacts: &self.neighbours.contacts,
+            materials: &self.materials,
+            effects: self.config.effects,
+            integrator: self.config.integrator,
+            global_damping: self.config.global_damping,
+        })
+    }
+
+    /// One EDEM cycle (paper 2.2-2.3):
+    /// 1. rebuild the neighbour lists if an element moved more than half the skin;
+    /// 2. pair pass: element contacts and pore springs at time t, cracks recorded (2.2, 2.4, 2.5);
+    /// 3. element pass: resultants FX, FZ, M (2.2.13), body forces, integration (2.3);
+    /// 4. advance the clock.
+    pub fn step(&mut self) -> StepReport {
+        let mut report = StepReport::default();
+        // 1. neighbours
+        if self.needs_rebuild {
+            self.neighbours.rebuild(&self.elements, &self.pore_springs);
+            report.rebuilt = true;
+        }
+        // 2. pairs
+        let fx = self.config.effects;
+        let (nb, nc) = (self.pore_springs.len(), self.neighbours.contacts.len());
+        self.pair_force.resize(nb + nc, [0.0; 4]);
+        let (bond_out, contact_out) = self.pair_force.split_at_mut(nb);
+        let input = PairInputs {
+            elements: &self.elements,
+            contact_table: &self.contact_table,
+            pore_table: &self.pore_table,
+            divisions: self.materials.len(),
+            rate: 1.0 / self.config.dt,
+            step: self.step,
+        };
+        let pores = &mut self.pore_springs;
+        report.breaks = dispatch!(bond_pass [];
+            [fx.friction, fx.contact_dashpots, fx.pore_springs, fx.pore_dashpots, fx.rotation];
+            (&input, pores, bond_out));
+        let contacts = &mut self.neighbours.contacts;
+        dispatch!(contact_pass []; [fx.friction, fx.contact_dashpots, fx.rotation];
+            (&input, contacts, contact_out));
+        if report.breaks > 0 {
+            self.record_breaks();
+        }
+        // 3. elements
+        let input = ElementInputs {
+            pair_force: &self.pair_force,
+            gather: &self.neighbours.gather,
+            x_ref: &self.neighbours.x_ref,
+            z_ref: &self.neighbours.z_ref,
+            dt: self.config.dt,
+            gravity: self.config.gravity,
+            global_damping: self.config.global_damping,
+            integrator: self.config.integrator,
+        };
+        let elements = &mut self.elements;
+        let force = &mut self.force;
+        let moved = dispatch!(element_pass []; [fx.rotation, fx.gravity, fx.global_damping];
+            (&input, elements, force));
+        let half_skin = 0.5 * self.neighbours.skin;
+        self.needs_rebuild = !(moved <= half_skin * half_skin);
+        // 4. clock
+        self.step += 1;
+        self.time = self.step as f64 * self.config.dt;
+        report
+    }
+
+    /// Takes `steps` steps and returns the number of pore springs that cracked.
+    pub fn run(&mut self, steps: u64) -> u64 {
+        (0..steps).map(|_| self.step().breaks as u64).sum()
+    }
+
+    fn record_breaks(&mut self) {
+        let p = &self.pore_springs;
+        let e = &self.elements;
+        for k in 0..p.len() {
+            if p.broken_at_step[k] != self.step {
+                continue;
+            }
+            let (i, j) = (p.i[k] as usize, p.j[k] as usize);
+            self.events.push(BreakEvent {
+                time: self.step as f64 * self.config.dt,
+                step: self.step,
+                pore_spring: k as u32,
+                i: i as u32,
+                j: j as u32,
+                x: 0.5 * (e.x[i] + e.x[j]),
+                z: 0.5 * (e.z[i] + e.z[j]),
+                cause: p.cause[k].expect("a cracked pore spring has a cause"),
+                normal_force: p.break_normal_force[k],
+                shear_force: p.break_shear_force[k],
+            });
+        }
+    }
+
+    /// The cracks recorded since the last call, in (step, pore spring) order.
+    pub fn take_break_events(&mut self) -> Vec<BreakEvent> {
+        std::mem::take(&mut self.events)
+    }
+
+    /// The reaction sums FX, FZ over a group of elements: the pair forces on them in the last
+    /// step, summed in the group's order.
+    pub fn reaction(&self, members: &[u32]) -> (f64, f64) {
+        members.iter().fold((0.0, 0.0), |(x, z), &m| {
+            let f = self.force[m as usize];
+            (x + f[0], z + f[1])
+        })
+    }
+
+    /// Mean speed of the inner (free) elements, m/s: the at-rest test compares it with a
+    /// threshold (the paper: about 4 mm/s).
+    pub fn mean_free_speed(&self) -> f64 {
+        let e = &self.elements;
+        let (sum, count) = (0..e.len())
+            .filter(|&i| !e.motion[i].is_support())
+            .fold((0.0, 0usize), |(s, c), i| (s + e.vx[i].hypot(e.vz[i]), c + 1));
+        if count == 0 { 0.0 } else { sum / count as f64 }
+    }
+
+    /// Whether the model is at rest: mean inner-element speed below `threshold` (m/s).
+    pub fn is_at_rest(&self, threshold: f64) -> bool {
+        self.mean_free_speed() < threshold
+    }
+
+    /// Kinetic energy of the model, translational and rotational, J (masses are per disc).
+    pub fn kinetic_energy(&self) -> f64 {
+        let e = &self.elements;
+        (0..e.len())
+            .map(|i| {
+                0.5 * e.mass[i] * (e.vx[i] * e.vx[i] + e.vz[i] * e.vz[i])
+                    + 0.5 * e.inertia[i] * e.omega[i] * e.omega[i]
+            })
+            .sum()
+    }
+}
