@@ -1,1 +1,108 @@
-fn main() {}
+//! Kernel benchmark (`cargo bench`): the cases of the kernel issue, on 1 and 2 threads, and the
+//! cost of each effect.
+//!
+//! - P, paper size: 5 x 300 discs of radius 2.5 m on a 5 m square lattice, bottom row fixed,
+//!   neighbours bonded with Table 6.1's constants, top row given 0.1 m/s sideways,
+//!   dt = 1e-4 s, 20,000 steps.
+//! - S, scale: the same lattice 250 x 400 = 100,000 discs, 2,000 steps.
+//!
+//! divan reports the time of one whole run and, through its item counter, element-steps per
+//! second; the lines printed first give the element and pair counts, so that
+//! ns per element-step = time / (elements * steps) and ns per pair-step = time / (pairs * steps).
+
+use divan::counter::ItemsCount;
+use divan::{Bencher, black_box};
+use edem_pipe::kernel::*;
+
+fn main() {
+    for (name, rows, columns, steps) in CASES {
+        let sim = scene(*rows, *columns, Effects::default());
+        let pairs = sim.pore_springs.len() + sim.neighbours.contacts.len();
+        println!(
+            "case {name}: {} elements, {} pairs ({} pore springs + {} contact candidates), \
+             {steps} steps; ns/pair-step = ns/element-step x {:.4}",
+            sim.elements.len(),
+            pairs,
+            sim.pore_springs.len(),
+            sim.neighbours.contacts.len(),
+            sim.elements.len() as f64 / pairs as f64
+        );
+    }
+    divan::main();
+}
+
+const CASES: &[(&str, usize, usize, u64)] = &[("P", 5, 300, 20_000), ("S", 250, 400, 2_000)];
+
+fn scene(rows: usize, columns: usize, effects: Effects) -> Simulation {
+    let m = Material::paper_table_6_1();
+    let supports = LatticeSupports {
+        bottom_row: true,
+        top_row: false,
+        end_columns: false,
+    };
+    let mut lattice = square_lattice(rows, columns, 2.5, 5.0, supports, 0, &m);
+    for &t in &lattice.top {
+        lattice.elements.set_velocity(t as usize, 0.1, 0.0);
+    }
+    let pores = PoreSpringSet::bond(&lattice.elements, &[m]);
+    let mut config = SceneConfig::new(1e-4, 0.25);
+    config.effects = effects;
+    Simulation::new(lattice.elements, pores, vec![m], config).expect("benchmark scene is valid")
+}
+
+fn run_case(
+    bencher: Bencher,
+    threads: usize,
+    rows: usize,
+    columns: usize,
+    steps: u64,
+    fx: Effects,
+) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    bencher
+        .counter(ItemsCount::new(rows as u64 * columns as u64 * steps))
+        .with_inputs(|| scene(rows, columns, fx))
+        .bench_local_values(|mut sim| {
+            pool.install(|| black_box(sim.run(steps)));
+            sim
+        });
+}
+
+/// Case P, all effects of the fault model (contact and pore springs, dashpots, friction,
+/// rotation).
+#[divan::bench(args = [1, 2], sample_count = 5, sample_size = 1)]
+fn case_p(bencher: Bencher, threads: usize) {
+    run_case(bencher, threads, 5, 300, 20_000, Effects::default());
+}
+
+/// Case S, all effects.
+#[divan::bench(args = [1, 2], sample_count = 3, sample_size = 1)]
+fn case_s(bencher: Bencher, threads: usize) {
+    run_case(bencher, threads, 250, 400, 2_000, Effects::default());
+}
+
+/// What each effect costs: case P on one thread with one effect switched off.
+#[divan::bench(
+    args = ["all", "no_rotation", "no_friction", "no_contact_dashpots", "no_pore_dashpots",
+            "no_pore_springs", "plus_gravity", "plus_global_damping", "none"],
+    sample_count = 3,
+    sample_size = 1
+)]
+fn effect_cost_case_p(bencher: Bencher, variant: &str) {
+    let mut fx = Effects::default();
+    match variant {
+        "no_rotation" => fx.rotation = false,
+        "no_friction" => fx.friction = false,
+        "no_contact_dashpots" => fx.contact_dashpots = false,
+        "no_pore_dashpots" => fx.pore_dashpots = false,
+        "no_pore_springs" => fx.pore_springs = false,
+        "plus_gravity" => fx.gravity = true,
+        "plus_global_damping" => fx.global_damping = true,
+        "none" => fx = Effects::NONE,
+        _ => {}
+    }
+    run_case(bencher, 1, 5, 300, 20_000, fx);
+}

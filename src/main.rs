@@ -9,7 +9,11 @@ use edem_pipe::kernel::{
 };
 
 #[derive(Parser)]
-#[command(name = "edem-pipe", version, about = "EDEM fracture and rupture experiments")]
+#[command(
+    name = "edem-pipe",
+    version,
+    about = "EDEM fracture and rupture experiments"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -58,7 +62,15 @@ fn timestep(rows: usize, columns: usize, dt: f64, integrator: IntegratorArg) -> 
         return ExitCode::from(2);
     }
     let material = Material::paper_table_6_1();
-    let lattice = square_lattice(rows, columns, 2.5, 5.0, LatticeSupports::PAPER, 0, &material);
+    let lattice = square_lattice(
+        rows,
+        columns,
+        2.5,
+        5.0,
+        LatticeSupports::PAPER,
+        0,
+        &material,
+    );
     let pores = PoreSpringSet::bond(&lattice.elements, &[material]);
     let mut config = SceneConfig::new(dt, 0.25);
     config.integrator = match integrator {
@@ -75,10 +87,16 @@ fn timestep(rows: usize, columns: usize, dt: f64, integrator: IntegratorArg) -> 
     };
     let bound = sim.stability();
     println!("Table 6.1 fault model, {rows} x {columns} discs of radius 2.5 m");
-    println!("  density rho = {:.2} kg/m^2 (from Vp = 3.05 km/s)", material.density);
+    println!(
+        "  density rho = {:.2} kg/m^2 (from Vp = 3.05 km/s)",
+        material.density
+    );
     println!("  element mass = {:.1} kg", material.disc_mass(2.5));
     println!("  pore springs = {}", sim.pore_springs.len());
-    println!("  paper's rule D_min/V (3.3.1) = {:.4e} s", bound.dt_paper_rule);
+    println!(
+        "  paper's rule D_min/V (3.3.1) = {:.4e} s",
+        bound.dt_paper_rule
+    );
     println!(
         "  stability bound ({}) = {:.4e} s (omega_max {:.1} rad/s, damping ratio {:.3})",
         bound.integrator.name(),

@@ -18,9 +18,13 @@ fn head_on(c_en: f64) -> (f64, f64) {
         ..Effects::NONE
     };
     let dt = 1e-6;
-    let mut sim =
-        Simulation::new(e, PoreSpringSet::default(), vec![m], config(dt, Integrator::Verlet, effects))
-            .unwrap();
+    let mut sim = Simulation::new(
+        e,
+        PoreSpringSet::default(),
+        vec![m],
+        config(dt, Integrator::Verlet, effects),
+    )
+    .unwrap();
     let mut contact_steps = 0u64;
     let mut touched = false;
     for _ in 0..200_000 {
@@ -54,7 +58,10 @@ fn damped_head_on_has_the_linear_dashpot_restitution() {
     let c = 2.0 * xi * (500.0f64 * 1e8).sqrt();
     let (ratio, _) = head_on(c);
     let expected = (-std::f64::consts::PI * xi / (1.0 - xi * xi).sqrt()).exp();
-    assert!((ratio / expected - 1.0).abs() < 0.01, "restitution {ratio}, expected {expected}");
+    assert!(
+        (ratio / expected - 1.0).abs() < 0.01,
+        "restitution {ratio}, expected {expected}"
+    );
 }
 
 #[test]
@@ -76,9 +83,13 @@ fn disc_sliding_on_a_fixed_support_under_gravity_decelerates_at_mu_g() {
         ..Effects::NONE
     };
     let dt = 1e-5;
-    let mut sim =
-        Simulation::new(e, PoreSpringSet::default(), vec![m], config(dt, Integrator::Verlet, effects))
-            .unwrap();
+    let mut sim = Simulation::new(
+        e,
+        PoreSpringSet::default(),
+        vec![m],
+        config(dt, Integrator::Verlet, effects),
+    )
+    .unwrap();
     sim.run(2_000);
     let (t1, v1) = (sim.time, sim.elements.vx[1]);
     sim.run(15_000);
@@ -90,5 +101,8 @@ fn disc_sliding_on_a_fixed_support_under_gravity_decelerates_at_mu_g() {
         (deceleration / expected - 1.0).abs() < 0.01,
         "deceleration {deceleration}, expected {expected}"
     );
-    assert!(sim.neighbours.builds > 1, "the slider moved past the skin: lists were rebuilt");
+    assert!(
+        sim.neighbours.builds > 1,
+        "the slider moved past the skin: lists were rebuilt"
+    );
 }

@@ -6,7 +6,10 @@ use common::*;
 use edem_pipe::kernel::*;
 
 fn run_on(threads: usize) -> (Simulation, Vec<BreakEvent>) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
         let mut m = Material::paper_table_6_1();
         m.element_normal_damping = 2.0e6;
@@ -32,8 +35,15 @@ fn bits(v: &[f64]) -> Vec<u64> {
 #[test]
 fn bonded_1500_element_model_is_bit_identical_on_1_2_and_4_threads() {
     let (reference, events) = run_on(1);
-    assert!(events.len() > 10, "the scene cracks: {} events", events.len());
-    assert!(reference.neighbours.builds > 1, "the scene rebuilds its lists");
+    assert!(
+        events.len() > 10,
+        "the scene cracks: {} events",
+        events.len()
+    );
+    assert!(
+        reference.neighbours.builds > 1,
+        "the scene rebuilds its lists"
+    );
     for threads in [1, 2, 4] {
         let (sim, ev) = run_on(threads);
         let (a, b) = (&reference.elements, &sim.elements);
@@ -47,7 +57,10 @@ fn bonded_1500_element_model_is_bit_identical_on_1_2_and_4_threads() {
         ] {
             assert_eq!(bits(x), bits(y), "{name} differs on {threads} threads");
         }
-        assert_eq!(reference.pore_springs, sim.pore_springs, "{threads} threads");
+        assert_eq!(
+            reference.pore_springs, sim.pore_springs,
+            "{threads} threads"
+        );
         assert_eq!(events, ev, "break events on {threads} threads");
     }
 }

@@ -19,8 +19,14 @@ fn run(material: Material, effects: Effects, eta: f64, gravity: f64) -> Simulati
 
 fn assert_same(a: &Simulation, b: &Simulation, what: &str) {
     let (x, y) = (&a.elements, &b.elements);
-    assert!(x.x == y.x && x.z == y.z && x.phi == y.phi, "{what}: positions differ");
-    assert!(x.vx == y.vx && x.vz == y.vz && x.omega == y.omega, "{what}: velocities differ");
+    assert!(
+        x.x == y.x && x.z == y.z && x.phi == y.phi,
+        "{what}: positions differ"
+    );
+    assert!(
+        x.vx == y.vx && x.vz == y.vz && x.omega == y.omega,
+        "{what}: velocities differ"
+    );
 }
 
 fn base() -> Material {
@@ -33,15 +39,32 @@ fn base() -> Material {
 
 #[test]
 fn gravity_off_equals_gravity_on_with_g_zero() {
-    let on = Effects { gravity: true, ..Effects::default() };
-    assert_same(&run(base(), Effects::default(), 0.0, 9.8), &run(base(), on, 0.0, 0.0), "gravity");
-    assert_ne!(run(base(), on, 0.0, 9.8).elements.z, run(base(), on, 0.0, 0.0).elements.z);
+    let on = Effects {
+        gravity: true,
+        ..Effects::default()
+    };
+    assert_same(
+        &run(base(), Effects::default(), 0.0, 9.8),
+        &run(base(), on, 0.0, 0.0),
+        "gravity",
+    );
+    assert_ne!(
+        run(base(), on, 0.0, 9.8).elements.z,
+        run(base(), on, 0.0, 0.0).elements.z
+    );
 }
 
 #[test]
 fn global_damping_off_equals_on_with_eta_zero() {
-    let on = Effects { global_damping: true, ..Effects::default() };
-    assert_same(&run(base(), Effects::default(), 3.0, 0.0), &run(base(), on, 0.0, 0.0), "damping");
+    let on = Effects {
+        global_damping: true,
+        ..Effects::default()
+    };
+    assert_same(
+        &run(base(), Effects::default(), 3.0, 0.0),
+        &run(base(), on, 0.0, 0.0),
+        "damping",
+    );
 }
 
 #[test]
@@ -49,9 +72,19 @@ fn contact_dashpots_off_equal_zero_contact_dashpots() {
     let mut zero = base();
     zero.element_normal_damping = 0.0;
     zero.element_shear_damping = 0.0;
-    let off = Effects { contact_dashpots: false, ..Effects::default() };
-    assert_same(&run(base(), off, 0.0, 0.0), &run(zero, Effects::default(), 0.0, 0.0), "dashpots");
-    assert_ne!(run(base(), Effects::default(), 0.0, 0.0).elements.x, run(zero, Effects::default(), 0.0, 0.0).elements.x);
+    let off = Effects {
+        contact_dashpots: false,
+        ..Effects::default()
+    };
+    assert_same(
+        &run(base(), off, 0.0, 0.0),
+        &run(zero, Effects::default(), 0.0, 0.0),
+        "dashpots",
+    );
+    assert_ne!(
+        run(base(), Effects::default(), 0.0, 0.0).elements.x,
+        run(zero, Effects::default(), 0.0, 0.0).elements.x
+    );
 }
 
 #[test]
@@ -59,8 +92,15 @@ fn pore_dashpots_off_equal_zero_pore_dashpots() {
     let mut zero = base();
     zero.pore_normal_damping = 0.0;
     zero.pore_shear_damping = 0.0;
-    let off = Effects { pore_dashpots: false, ..Effects::default() };
-    assert_same(&run(base(), off, 0.0, 0.0), &run(zero, Effects::default(), 0.0, 0.0), "pore dashpots");
+    let off = Effects {
+        pore_dashpots: false,
+        ..Effects::default()
+    };
+    assert_same(
+        &run(base(), off, 0.0, 0.0),
+        &run(zero, Effects::default(), 0.0, 0.0),
+        "pore dashpots",
+    );
 }
 
 #[test]
@@ -68,8 +108,15 @@ fn friction_off_equals_zero_tangential_element_springs() {
     let mut zero = base();
     zero.element_shear_stiffness = 0.0;
     zero.element_shear_damping = 0.0;
-    let off = Effects { friction: false, ..Effects::default() };
-    assert_same(&run(base(), off, 0.0, 0.0), &run(zero, Effects::default(), 0.0, 0.0), "friction");
+    let off = Effects {
+        friction: false,
+        ..Effects::default()
+    };
+    assert_same(
+        &run(base(), off, 0.0, 0.0),
+        &run(zero, Effects::default(), 0.0, 0.0),
+        "friction",
+    );
 }
 
 #[test]
@@ -79,6 +126,13 @@ fn pore_springs_off_equal_zero_stiffness_unbreakable_pore_springs() {
     zero.pore_shear_stiffness = 0.0;
     zero.pore_normal_damping = 0.0;
     zero.pore_shear_damping = 0.0;
-    let off = Effects { pore_springs: false, ..Effects::default() };
-    assert_same(&run(base(), off, 0.0, 0.0), &run(zero, Effects::default(), 0.0, 0.0), "pore springs");
+    let off = Effects {
+        pore_springs: false,
+        ..Effects::default()
+    };
+    assert_same(
+        &run(base(), off, 0.0, 0.0),
+        &run(zero, Effects::default(), 0.0, 0.0),
+        "pore springs",
+    );
 }

@@ -16,8 +16,13 @@ fn oscillator(integrator: Integrator, h: f64) -> (Simulation, f64) {
     e.set_velocity(1, 0.01, 0.0);
     let pores = PoreSpringSet::bond(&e, &[m]);
     let omega = (K / MASS).sqrt();
-    let sim = Simulation::new(e, pores, vec![m], config(h / omega, integrator, pore_springs_only()))
-        .unwrap();
+    let sim = Simulation::new(
+        e,
+        pores,
+        vec![m],
+        config(h / omega, integrator, pore_springs_only()),
+    )
+    .unwrap();
     (sim, omega)
 }
 
@@ -58,7 +63,10 @@ fn verlet_keeps_the_energy_of_an_undamped_oscillator_bounded_over_1e5_steps() {
     for n in 0..100_000 {
         sim.step();
         let e = energy(&sim);
-        assert!((e / e0 - 1.0).abs() < h, "step {n}: energy {e} drifted from {e0}");
+        assert!(
+            (e / e0 - 1.0).abs() < h,
+            "step {n}: energy {e} drifted from {e0}"
+        );
         if n < 1_000 {
             early = early.max(e);
         }
@@ -66,5 +74,8 @@ fn verlet_keeps_the_energy_of_an_undamped_oscillator_bounded_over_1e5_steps() {
             late = late.max(e);
         }
     }
-    assert!((late / early - 1.0).abs() < 1e-4, "no secular growth: {early} -> {late}");
+    assert!(
+        (late / early - 1.0).abs() < 1e-4,
+        "no secular growth: {early} -> {late}"
+    );
 }

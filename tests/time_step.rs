@@ -10,22 +10,48 @@ fn dt_above_the_stability_bound_is_refused_with_a_clear_message() {
     let m = Material::paper_table_6_1();
     let (e, pores) = sheared_lattice(m, 0.0);
     let bound = {
-        let sim = Simulation::new(e.clone(), pores.clone(), vec![m], SceneConfig::new(1e-5, 0.25))
-            .unwrap();
+        let sim = Simulation::new(
+            e.clone(),
+            pores.clone(),
+            vec![m],
+            SceneConfig::new(1e-5, 0.25),
+        )
+        .unwrap();
         sim.stability()
     };
-    assert!(bound.dt_max < bound.dt_paper_rule, "the paper's rule is not sufficient here");
-    let err = Simulation::new(e.clone(), pores.clone(), vec![m], SceneConfig::new(1.1 * bound.dt_max, 0.25))
-        .unwrap_err();
+    assert!(
+        bound.dt_max < bound.dt_paper_rule,
+        "the paper's rule is not sufficient here"
+    );
+    let err = Simulation::new(
+        e.clone(),
+        pores.clone(),
+        vec![m],
+        SceneConfig::new(1.1 * bound.dt_max, 0.25),
+    )
+    .unwrap_err();
     let KernelError::UnstableTimeStep(message) = err else {
         panic!("expected a time-step refusal, got {err:?}");
     };
-    for fragment in ["stability bound", "'verlet' integrator", "radius 2.5 m", "N/m", "D_min/V", "Use dt <="] {
-        assert!(message.contains(fragment), "message lacks '{fragment}': {message}");
+    for fragment in [
+        "stability bound",
+        "'verlet' integrator",
+        "radius 2.5 m",
+        "N/m",
+        "D_min/V",
+        "Use dt <=",
+    ] {
+        assert!(
+            message.contains(fragment),
+            "message lacks '{fragment}': {message}"
+        );
     }
     let mut c = SceneConfig::new(1.1 * bound.dt_max, 0.25);
     c.allow_unstable_dt = true;
-    assert!(Simulation::new(e, pores, vec![m], c).is_ok(), "an explicit override runs");
+    assert!(
+        Simulation::new(e, pores, vec![m], c).is_ok(),
+        "an explicit override runs"
+    );
 }
 
 #[test]
@@ -33,8 +59,13 @@ fn pair_bound_is_two_over_omega_for_an_undamped_pair() {
     let m = material(1000.0, 1e8, 1e8);
     let e = two_discs(0.0, 2.0, Motion::FIXED, Motion::Free, &m);
     let pores = PoreSpringSet::bond(&e, &[m]);
-    let sim = Simulation::new(e, pores, vec![m], config(1e-5, Integrator::Verlet, pore_springs_only()))
-        .unwrap();
+    let sim = Simulation::new(
+        e,
+        pores,
+        vec![m],
+        config(1e-5, Integrator::Verlet, pore_springs_only()),
+    )
+    .unwrap();
     // Touching and bonded: k = k_en + k_pn against a fixed disc.
     let expected = 2.0 / (2e8f64 / 1000.0).sqrt();
     assert!((sim.stability().dt_max / expected - 1.0).abs() < 1e-12);
@@ -50,7 +81,10 @@ fn lattice_bound_stays_below_the_true_limit_and_a_stable_dt_runs_without_growth(
     let mut probe = SceneConfig::new(1e-6, 0.25);
     probe.effects.contact_dashpots = false;
     let dt = 0.95
-        * Simulation::new(e.clone(), pores.clone(), vec![m], probe).unwrap().stability().dt_max;
+        * Simulation::new(e.clone(), pores.clone(), vec![m], probe)
+            .unwrap()
+            .stability()
+            .dt_max;
     let mut c = probe;
     c.dt = dt;
     let mut e = e;
@@ -62,5 +96,10 @@ fn lattice_bound_stays_below_the_true_limit_and_a_stable_dt_runs_without_growth(
     let mut sim = Simulation::new(e, pores, vec![m], c).unwrap();
     let ke0 = sim.kinetic_energy();
     sim.run(20_000);
-    assert!(sim.kinetic_energy() < 10.0 * ke0, "energy grew: {} -> {}", ke0, sim.kinetic_energy());
+    assert!(
+        sim.kinetic_energy() < 10.0 * ke0,
+        "energy grew: {} -> {}",
+        ke0,
+        sim.kinetic_energy()
+    );
 }

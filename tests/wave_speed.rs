@@ -21,9 +21,13 @@ fn bonded_chain_carries_the_longitudinal_wave_at_d_sqrt_k_over_m() {
     let pores = PoreSpringSet::bond(&e, &[m]);
     assert_eq!(pores.len(), 199, "nearest neighbours only");
     let dt = 1e-4;
-    let mut sim =
-        Simulation::new(e, pores, vec![m], config(dt, Integrator::Verlet, pore_springs_only()))
-            .unwrap();
+    let mut sim = Simulation::new(
+        e,
+        pores,
+        vec![m],
+        config(dt, Integrator::Verlet, pore_springs_only()),
+    )
+    .unwrap();
     // Arrival: the element's velocity reaches half the driving velocity (the centre of the
     // spreading front of a velocity step moves at the long-wave speed).
     let stations = [40usize, 160];

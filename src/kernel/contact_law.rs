@@ -46,7 +46,7 @@ impl PairGeometry {
             distance,
             nx,
             nz,
-            approach: ddx * nx + ddz * nz,                      // (2.2.4a)
+            approach: ddx * nx + ddz * nz,                   // (2.2.4a)
             slip: -ddx * nz + ddz * nx + rotation_increment, // (2.2.4b)
         }
     }
@@ -129,7 +129,10 @@ mod tests {
     fn apart_gives_nothing_and_clears_history() {
         let g = PairGeometry::new(3.0, 0.0, 0.0, 0.0, 0.0);
         let mut h = 7.0;
-        assert_eq!(element_contact::<true, true>(&g, -0.01, &C, 1e4, &mut h), (0.0, 0.0));
+        assert_eq!(
+            element_contact::<true, true>(&g, -0.01, &C, 1e4, &mut h),
+            (0.0, 0.0)
+        );
         assert_eq!(h, 0.0);
     }
 

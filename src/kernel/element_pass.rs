@@ -7,14 +7,15 @@ use rayon::prelude::*;
 use super::elements::{ElementSet, Motion};
 use super::integrators::Integrator;
 use super::neighbours::GatherList;
+use super::pair_pass::chunk_len;
 
-/// Elements per rayon task.
-pub const MIN_ELEMENTS_PER_TASK: usize = 1024;
+/// The least elements per rayon task (see `pair_pass::chunk_len`).
+pub const MIN_ELEMENTS_PER_TASK: usize = 4096;
 
 /// What the element pass reads besides the elements.
 pub struct ElementInputs<'a> {
-    /// Pair-force slots from the pair pass: [FX_i, FZ_i, M_i, M_j].
-    pub pair_force: &'a [[f64; 4]],
+    /// Half-slots from the pair pass: [FX, FZ, M] of one pair on one of its elements.
+    pub pair_force: &'a [[f64; 3]],
     /// Which slots each element sums.
     pub gather: &'a GatherList,
     /// Positions at the last neighbour build.
@@ -27,14 +28,17 @@ pub struct ElementInputs<'a> {
     pub gravity: f64,
     /// eta, global viscous damping, 1/s (used when DAMPING).
     pub global_damping: f64,
-    /// The scheme.
-    pub integrator: Integrator,
 }
 
 /// Sums, integrates, and returns the largest squared displacement since the last neighbour
 /// build. `force` receives each element's pair resultant [FX, FZ, M] (the reactions, without
 /// body forces).
-pub fn element_pass<const ROT: bool, const GRAVITY: bool, const DAMPING: bool>(
+pub fn element_pass<
+    const PAPER: bool,
+    const ROT: bool,
+    const GRAVITY: bool,
+    const DAMPING: bool,
+>(
     input: &ElementInputs,
     elements: &mut ElementSet,
     force: &mut [[f64; 3]],
@@ -56,82 +60,110 @@ pub fn element_pass<const ROT: bool, const GRAVITY: bool, const DAMPING: bool>(
         motion,
     } = elements;
     let (dt, eta) = (input.dt, if DAMPING { input.global_damping } else { 0.0 });
+    // A compile-time scheme: the match inside `advance` folds away.
+    let integrator = if PAPER {
+        Integrator::Paper
+    } else {
+        Integrator::Verlet
+    };
     let offsets = &input.gather.offsets;
     let entries = &input.gather.entries;
+    let c = chunk_len(x.len(), MIN_ELEMENTS_PER_TASK);
     (
-        x.par_iter_mut(),
-        z.par_iter_mut(),
-        phi.par_iter_mut(),
-        vx.par_iter_mut(),
-        vz.par_iter_mut(),
-        omega.par_iter_mut(),
-        step_dx.par_iter_mut(),
-        step_dz.par_iter_mut(),
-        step_dphi.par_iter_mut(),
-        motion.par_iter_mut(),
-        force.par_iter_mut(),
+        x.par_chunks_mut(c),
+        z.par_chunks_mut(c),
+        phi.par_chunks_mut(c),
+        vx.par_chunks_mut(c),
+        vz.par_chunks_mut(c),
+        omega.par_chunks_mut(c),
+        step_dx.par_chunks_mut(c),
+        step_dz.par_chunks_mut(c),
+        step_dphi.par_chunks_mut(c),
+        motion.par_chunks_mut(c),
+        force.par_chunks_mut(c),
     )
         .into_par_iter()
         .enumerate()
-        .with_min_len(MIN_ELEMENTS_PER_TASK)
-        .map(|(e, (x, z, phi, vx, vz, omega, sdx, sdz, sdphi, motion, force))| {
-            // (2.2.13): the sum over this element's pairs, always in the same order.
-            let (mut fx, mut fz, mut moment) = (0.0, 0.0, 0.0);
-            for &entry in &entries[offsets[e] as usize..offsets[e + 1] as usize] {
-                let f = &input.pair_force[(entry >> 1) as usize];
-                if entry & 1 == 0 {
-                    fx += f[0];
-                    fz += f[1];
-                    moment += f[2];
-                } else {
-                    fx -= f[0];
-                    fz -= f[1];
-                    moment += f[3];
-                }
-            }
-            *force = [fx, fz, moment];
-            match motion {
-                Motion::Prescribed { vx: px, vz: pz } => {
-                    *vx = *px;
-                    *vz = *pz;
-                    *omega = 0.0;
-                    *sdx = *px * dt;
-                    *sdz = *pz * dt;
-                    *sdphi = 0.0;
-                }
-                Motion::Free | Motion::Anchored(_) => {
-                    if let Motion::Anchored(a) = motion {
-                        fx -= a.stiffness * (*x - a.x) + a.damping * (*vx - a.vx);
-                        fz -= a.stiffness * (*z - a.z) + a.damping * (*vz - a.vz);
-                        a.x += a.vx * dt;
-                        a.z += a.vz * dt;
+        .map(
+            |(chunk, (xs, zs, phis, vxs, vzs, omegas, sdxs, sdzs, sdphis, motions, forces))| {
+                let mut moved = 0.0f64;
+                let n = xs.len();
+                let lengths = [zs.len(), phis.len(), vxs.len(), vzs.len(), omegas.len()];
+                let more = [
+                    sdxs.len(),
+                    sdzs.len(),
+                    sdphis.len(),
+                    motions.len(),
+                    forces.len(),
+                ];
+                // Equal lengths, checked once, let the compiler drop the per-element checks.
+                assert!(lengths.iter().chain(&more).all(|&l| l == n));
+                let first = chunk * c;
+                let (x_ref, z_ref) = (
+                    &input.x_ref[first..first + n],
+                    &input.z_ref[first..first + n],
+                );
+                let (mass, inertia) = (&mass[first..first + n], &inertia[first..first + n]);
+                let offsets = &offsets[first..first + n + 1];
+                for l in 0..n {
+                    let (x, z, phi) = (&mut xs[l], &mut zs[l], &mut phis[l]);
+                    let (vx, vz, omega) = (&mut vxs[l], &mut vzs[l], &mut omegas[l]);
+                    let (sdx, sdz, sdphi) = (&mut sdxs[l], &mut sdzs[l], &mut sdphis[l]);
+                    let (motion, force) = (&mut motions[l], &mut forces[l]);
+                    // (2.2.13): the sum over this element's pairs, always in the same order.
+                    let (mut fx, mut fz, mut moment) = (0.0, 0.0, 0.0);
+                    for &half in &entries[offsets[l] as usize..offsets[l + 1] as usize] {
+                        let f = &input.pair_force[half as usize];
+                        fx += f[0];
+                        fz += f[1];
+                        moment += f[2];
                     }
-                    let m = mass[e];
-                    if GRAVITY {
-                        fz -= m * input.gravity; // (2.2.13b)
+                    *force = [fx, fz, moment];
+                    match motion {
+                        Motion::Prescribed { vx: px, vz: pz } => {
+                            *vx = *px;
+                            *vz = *pz;
+                            *omega = 0.0;
+                            *sdx = *px * dt;
+                            *sdz = *pz * dt;
+                            *sdphi = 0.0;
+                        }
+                        Motion::Free | Motion::Anchored(_) => {
+                            if let Motion::Anchored(a) = motion {
+                                fx -= a.stiffness * (*x - a.x) + a.damping * (*vx - a.vx);
+                                fz -= a.stiffness * (*z - a.z) + a.damping * (*vz - a.vz);
+                                a.x += a.vx * dt;
+                                a.z += a.vz * dt;
+                            }
+                            let m = mass[l];
+                            if GRAVITY {
+                                fz -= m * input.gravity; // (2.2.13b)
+                            }
+                            let (v, d) = integrator.advance::<DAMPING>(*vx, fx / m, eta, dt);
+                            *vx = v;
+                            *sdx = d;
+                            let (v, d) = integrator.advance::<DAMPING>(*vz, fz / m, eta, dt);
+                            *vz = v;
+                            *sdz = d;
+                            if ROT {
+                                let alpha = moment / inertia[l];
+                                let (w, d) = integrator.advance::<DAMPING>(*omega, alpha, eta, dt);
+                                *omega = w;
+                                *sdphi = d;
+                            }
+                        }
                     }
-                    let (v, d) = input.integrator.advance::<DAMPING>(*vx, fx / m, eta, dt);
-                    *vx = v;
-                    *sdx = d;
-                    let (v, d) = input.integrator.advance::<DAMPING>(*vz, fz / m, eta, dt);
-                    *vz = v;
-                    *sdz = d;
+                    // (2.3.5)
+                    *x += *sdx;
+                    *z += *sdz;
                     if ROT {
-                        let alpha = moment / inertia[e];
-                        let (w, d) = input.integrator.advance::<DAMPING>(*omega, alpha, eta, dt);
-                        *omega = w;
-                        *sdphi = d;
+                        *phi += *sdphi;
                     }
+                    let (ux, uz) = (*x - x_ref[l], *z - z_ref[l]);
+                    moved = moved.max(ux * ux + uz * uz);
                 }
-            }
-            // (2.3.5)
-            *x += *sdx;
-            *z += *sdz;
-            if ROT {
-                *phi += *sdphi;
-            }
-            let (ux, uz) = (*x - input.x_ref[e], *z - input.z_ref[e]);
-            ux * ux + uz * uz
-        })
+                moved
+            },
+        )
         .reduce(|| 0.0, f64::max)
 }

@@ -148,7 +148,9 @@ impl ElementSet {
             self.motion.len(),
         ];
         if lengths.iter().any(|&l| l != n) {
-            return Err(format!("element arrays differ in length: {n} and {lengths:?}"));
+            return Err(format!(
+                "element arrays differ in length: {n} and {lengths:?}"
+            ));
         }
         for i in 0..n {
             let state = [
@@ -171,7 +173,9 @@ impl ElementSet {
             ];
             for (name, value) in positive {
                 if !(value.is_finite() && value > 0.0) {
-                    return Err(format!("element {i}: {name} = {value} must be finite and > 0"));
+                    return Err(format!(
+                        "element {i}: {name} = {value} must be finite and > 0"
+                    ));
                 }
             }
             if self.division[i] as usize >= divisions {

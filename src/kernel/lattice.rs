@@ -70,7 +70,9 @@ pub fn square_lattice(
             let motion = if support { Motion::FIXED } else { Motion::Free };
             let x = column as f64 * spacing;
             let z = row as f64 * spacing;
-            let index = lattice.elements.push(x, z, radius, division, material, motion);
+            let index = lattice
+                .elements
+                .push(x, z, radius, division, material, motion);
             let group = if bottom {
                 &mut lattice.bottom
             } else if top {
@@ -101,7 +103,10 @@ mod tests {
         let m = Material::paper_table_6_1();
         let l = square_lattice(5, 300, 2.5, 5.0, LatticeSupports::PAPER, 0, &m);
         let supports = l.elements.motion.iter().filter(|m| m.is_support()).count();
-        assert_eq!((l.elements.len(), supports, l.inner.len()), (1500, 606, 894));
+        assert_eq!(
+            (l.elements.len(), supports, l.inner.len()),
+            (1500, 606, 894)
+        );
         assert_eq!(l.elements.x[299], 1495.0);
         assert_eq!(l.elements.z[1499], 20.0);
     }

@@ -159,8 +159,16 @@ impl Material {
     pub fn validate(&self) -> Result<(), String> {
         let fields = [
             ("density", self.density, false),
-            ("element_normal_stiffness", self.element_normal_stiffness, true),
-            ("element_shear_stiffness", self.element_shear_stiffness, true),
+            (
+                "element_normal_stiffness",
+                self.element_normal_stiffness,
+                true,
+            ),
+            (
+                "element_shear_stiffness",
+                self.element_shear_stiffness,
+                true,
+            ),
             ("element_normal_damping", self.element_normal_damping, true),
             ("element_shear_damping", self.element_shear_damping, true),
             ("pore_normal_stiffness", self.pore_normal_stiffness, true),
@@ -221,7 +229,13 @@ impl ContactConstants {
     /// (it is `a` when both are equal, and the softer side dominates, like springs in series) and
     /// the smaller friction coefficient.
     pub fn between(a: &Material, b: &Material) -> ContactConstants {
-        let mean = |x: f64, y: f64| if x + y > 0.0 { 2.0 * x * y / (x + y) } else { 0.0 };
+        let mean = |x: f64, y: f64| {
+            if x + y > 0.0 {
+                2.0 * x * y / (x + y)
+            } else {
+                0.0
+            }
+        };
         if a == b {
             return ContactConstants {
                 normal_stiffness: a.element_normal_stiffness,

@@ -28,10 +28,17 @@ where
     }
     let r_max = elements.radius.iter().cloned().fold(0.0, f64::max);
     let cell = cutoff(r_max, r_max);
-    let cell = if cell.is_finite() && cell > 0.0 { cell } else { 1.0 };
+    let cell = if cell.is_finite() && cell > 0.0 {
+        cell
+    } else {
+        1.0
+    };
     let key = |i: usize| -> (i64, i64) {
         // `as` saturates: a non-finite or far-away position gets an extreme key, no panic.
-        ((elements.x[i] / cell).floor() as i64, (elements.z[i] / cell).floor() as i64)
+        (
+            (elements.x[i] / cell).floor() as i64,
+            (elements.z[i] / cell).floor() as i64,
+        )
     };
     let mut order: Vec<(i64, i64, u32)> = (0..n)
         .map(|i| {
@@ -108,14 +115,15 @@ impl ContactList {
     }
 }
 
-/// Which pair slots each element sums, in a fixed order (bonds by index, then contacts by
-/// index). Slot k < bonds is pore spring k; slot bonds + c is contact c. An entry is
-/// `slot << 1 | side`, side 0 when the element is the pair's i, 1 when it is j.
+/// Which pair half-slots each element sums, in a fixed order (bonds by index, then contacts by
+/// index). Slot k < bonds is pore spring k; slot bonds + c is contact c. Each slot has two
+/// halves, the force on i and the force on j: an entry is the half-slot `2*slot + side`, side 0
+/// when the element is the pair's i, 1 when it is j.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct GatherList {
     /// Entries of element e are `entries[offsets[e]..offsets[e + 1]]`.
     pub offsets: Vec<u32>,
-    /// Encoded slots.
+    /// Half-slot indices.
     pub entries: Vec<u32>,
 }
 
@@ -249,7 +257,9 @@ mod tests {
         let mut e = ElementSet::default();
         let mut s = seed;
         let mut next = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         for _ in 0..n {

@@ -16,8 +16,17 @@ use super::neighbours::ContactList;
 use super::pore_law::{PoreConstants, pore_spring, shear_offset};
 use super::pore_springs::PoreSpringSet;
 
-/// Pairs per rayon task: large enough that task overhead stays small against the work.
-pub const MIN_PAIRS_PER_TASK: usize = 2048;
+/// The least pairs per rayon task: below this a pass runs in one task, because waking a second
+/// thread costs more than it saves (measured on case P of the benchmark).
+pub const MIN_PAIRS_PER_TASK: usize = 8192;
+
+/// Length of the chunks a pass over `n` items splits into: one chunk per thread, at least
+/// `min` items each. Every item is computed on its own, so the partition changes no bit of the
+/// result, whatever the thread count.
+pub fn chunk_len(n: usize, min: usize) -> usize {
+    min.max(n.div_ceil(rayon::current_num_threads().max(1)))
+        .max(1)
+}
 
 /// Calls `f::<b1, b2, ...>(args)` with the runtime booleans turned into const generics.
 macro_rules! dispatch {
@@ -34,8 +43,8 @@ pub(crate) use dispatch;
 
 /// What the pair passes read.
 pub struct PairInputs<'a> {
-    /// Element state at time t, with the last step's increments.
-    pub elements: &'a ElementSet,
+    /// Element state at time t, with the last step's increments, packed.
+    pub kinematics: &'a [Kinematics],
     /// Contact constants for each (division a, division b): index a*divisions + b.
     pub contact_table: &'a [ContactConstants],
     /// Pore constants of each division.
@@ -48,24 +57,98 @@ pub struct PairInputs<'a> {
     pub step: u64,
 }
 
+/// Writes a pair's resultants [FX_i, FZ_i, M_i, M_j] as its two half-slots: [FX, FZ, M] on i
+/// and on j (Newton's third law: the force on j is exactly the negated force on i).
 #[inline(always)]
-fn geometry<const ROT: bool>(e: &ElementSet, i: usize, j: usize) -> PairGeometry {
-    let rotation = if ROT {
-        e.radius[i] * e.step_dphi[i] + e.radius[j] * e.step_dphi[j]
-    } else {
-        0.0
-    };
-    PairGeometry::new(
-        e.x[j] - e.x[i],
-        e.z[j] - e.z[i],
-        e.step_dx[i] - e.step_dx[j],
-        e.step_dz[i] - e.step_dz[j],
-        rotation,
-    )
+fn write_halves(out: &mut [[f64; 3]], r: [f64; 4]) {
+    out[0] = [r[0], r[1], r[2]];
+    out[1] = [-r[0], -r[1], r[3]];
+}
+
+/// What the pair passes read of one element, packed into one cache line: with one record per
+/// element instead of eight arrays the pair loop keeps its pointers in registers and checks one
+/// index per element. Rebuilt from the element arrays at the start of every step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(64))]
+pub struct Kinematics {
+    /// Centre, m.
+    pub x: f64,
+    /// Centre, m.
+    pub z: f64,
+    /// Last step's increment Delta u_i, m.
+    pub dx: f64,
+    /// Last step's increment Delta w_i, m.
+    pub dz: f64,
+    /// r_i * Delta phi_i, m.
+    pub r_dphi: f64,
+    /// r_i, m.
+    pub radius: f64,
+    /// r_i * phi_i, m.
+    pub r_phi: f64,
+    /// Division.
+    pub division: u32,
+}
+
+/// Packs the element arrays into `out` (see [`Kinematics`]).
+pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>) {
+    out.resize(e.len(), Kinematics::default());
+    let c = chunk_len(e.len(), 4 * MIN_PAIRS_PER_TASK);
+    out.par_chunks_mut(c).enumerate().for_each(|(chunk, out)| {
+        for (local, k) in out.iter_mut().enumerate() {
+            let i = chunk * c + local;
+            *k = Kinematics {
+                x: e.x[i],
+                z: e.z[i],
+                dx: e.step_dx[i],
+                dz: e.step_dz[i],
+                r_dphi: e.radius[i] * e.step_dphi[i],
+                radius: e.radius[i],
+                r_phi: e.radius[i] * e.phi[i],
+                division: e.division[i],
+            };
+        }
+    });
+}
+
+/// The fixed data of one pore spring, packed: the pair and its rest configuration (2.4.3).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BondRest {
+    /// First element.
+    pub i: u32,
+    /// Second element.
+    pub j: u32,
+    /// L, m.
+    pub length: f64,
+    /// Rest vector from i to j, m.
+    pub dx: f64,
+    /// Rest vector from i to j, m.
+    pub dz: f64,
+    /// r_i*phi_i + r_j*phi_j at setting, m.
+    pub rotation: f64,
+}
+
+/// Packs the pore springs' fixed data.
+pub fn pack_bonds(p: &PoreSpringSet) -> Vec<BondRest> {
+    (0..p.len())
+        .map(|k| BondRest {
+            i: p.i[k],
+            j: p.j[k],
+            length: p.rest_length[k],
+            dx: p.rest_dx[k],
+            dz: p.rest_dz[k],
+            rotation: p.rest_rotation[k],
+        })
+        .collect()
+}
+
+#[inline(always)]
+fn geometry<const ROT: bool>(a: &Kinematics, b: &Kinematics) -> PairGeometry {
+    let rotation = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
+    PairGeometry::new(b.x - a.x, b.z - a.z, a.dx - b.dx, a.dz - b.dz, rotation)
 }
 
 /// Pore-spring pairs: the element contact of the bonded pair and its pore spring from one
-/// geometry. Writes `out[k]` = [FX_i, FZ_i, M_i, M_j] and returns the number of pore springs
+/// geometry. Writes the half-slots `out[2k]` (on i) and `out[2k + 1]` (on j) and returns the number of pore springs
 /// that cracked in this step.
 pub fn bond_pass<
     const FRICTION: bool,
@@ -75,16 +158,11 @@ pub fn bond_pass<
     const ROT: bool,
 >(
     input: &PairInputs,
+    rest: &[BondRest],
     pores: &mut PoreSpringSet,
-    out: &mut [[f64; 4]],
+    out: &mut [[f64; 3]],
 ) -> u32 {
     let PoreSpringSet {
-        i: pi,
-        j: pj,
-        rest_length,
-        rest_dx,
-        rest_dz,
-        rest_rotation,
         state,
         cause,
         broken_at_step,
@@ -92,93 +170,116 @@ pub fn bond_pass<
         break_shear_force,
         cracked_shear_force,
         contact_shear_force,
+        ..
     } = pores;
-    let e = input.elements;
+    let kin = input.kinematics;
+    let c = chunk_len(rest.len(), MIN_PAIRS_PER_TASK);
     (
-        state.par_iter_mut(),
-        cause.par_iter_mut(),
-        broken_at_step.par_iter_mut(),
-        break_normal_force.par_iter_mut(),
-        break_shear_force.par_iter_mut(),
-        cracked_shear_force.par_iter_mut(),
-        contact_shear_force.par_iter_mut(),
-        out.par_iter_mut(),
+        rest.par_chunks(c),
+        state.par_chunks_mut(c),
+        cause.par_chunks_mut(c),
+        broken_at_step.par_chunks_mut(c),
+        break_normal_force.par_chunks_mut(c),
+        break_shear_force.par_chunks_mut(c),
+        cracked_shear_force.par_chunks_mut(c),
+        contact_shear_force.par_chunks_mut(c),
+        out.par_chunks_mut(2 * c),
     )
         .into_par_iter()
-        .enumerate()
-        .with_min_len(MIN_PAIRS_PER_TASK)
         .map(
-            |(k, (state, cause, at, break_normal, break_shear, cracked, contact_shear, out))| {
-                let (i, j) = (pi[k] as usize, pj[k] as usize);
-                let g = geometry::<ROT>(e, i, j);
-                let (ri, rj) = (e.radius[i], e.radius[j]);
-                let division = e.division[i] as usize;
-                let contact = &input.contact_table[division * input.divisions + division];
-                let (mut normal, mut shear) = element_contact::<FRICTION, CONTACT_DASHPOT>(
-                    &g,
-                    ri + rj - g.distance,
-                    contact,
-                    input.rate,
-                    contact_shear,
-                );
+            |(rest, state, cause, at, break_normal, break_shear, cracked, contact_shear, out)| {
                 let mut broke = 0;
-                if PORE {
-                    let rotation = if ROT {
-                        ri * e.phi[i] + rj * e.phi[j] - rest_rotation[k]
-                    } else {
-                        0.0
-                    };
-                    let offset = shear_offset(&g, rest_dx[k], rest_dz[k], rotation);
-                    let response = pore_spring::<PORE_DASHPOT>(
+                let rows = rest
+                    .iter()
+                    .zip(state.iter_mut())
+                    .zip(cracked.iter_mut())
+                    .zip(contact_shear.iter_mut())
+                    .zip(out.chunks_exact_mut(2))
+                    .enumerate();
+                for (local, ((((bond, state), cracked), contact_shear), out)) in rows {
+                    let (a, b) = (&kin[bond.i as usize], &kin[bond.j as usize]);
+                    let g = geometry::<ROT>(a, b);
+                    let division = a.division as usize;
+                    let contact = &input.contact_table[division * input.divisions + division];
+                    let (mut normal, mut shear) = element_contact::<FRICTION, CONTACT_DASHPOT>(
                         &g,
-                        rest_length[k],
-                        offset,
-                        &input.pore_table[division],
+                        a.radius + b.radius - g.distance,
+                        contact,
                         input.rate,
-                        state,
-                        cracked,
+                        contact_shear,
                     );
-                    normal += response.normal;
-                    shear += response.shear;
-                    if let Some((why, fpn, fps)) = response.broke {
-                        *cause = Some(why);
-                        *at = input.step;
-                        *break_normal = fpn;
-                        *break_shear = fps;
-                        broke = 1;
+                    if PORE {
+                        let rotation = if ROT {
+                            a.r_phi + b.r_phi - bond.rotation
+                        } else {
+                            0.0
+                        };
+                        let offset = shear_offset(&g, bond.dx, bond.dz, rotation);
+                        let response = pore_spring::<PORE_DASHPOT>(
+                            &g,
+                            bond.length,
+                            offset,
+                            &input.pore_table[division],
+                            input.rate,
+                            state,
+                            cracked,
+                        );
+                        normal += response.normal;
+                        shear += response.shear;
+                        if let Some((why, fpn, fps)) = response.broke {
+                            cause[local] = Some(why);
+                            at[local] = input.step;
+                            break_normal[local] = fpn;
+                            break_shear[local] = fps;
+                            broke += 1;
+                        }
                     }
+                    write_halves(out, g.resultants(normal, shear, a.radius, b.radius));
                 }
-                *out = g.resultants(normal, shear, ri, rj);
                 broke
             },
         )
         .sum()
 }
 
-/// Contact candidates without a pore spring. Writes `out[c]` = [FX_i, FZ_i, M_i, M_j].
+/// Contact candidates without a pore spring. Writes the half-slots `out[2c]`, `out[2c + 1]`.
 pub fn contact_pass<const FRICTION: bool, const CONTACT_DASHPOT: bool, const ROT: bool>(
     input: &PairInputs,
     contacts: &mut ContactList,
-    out: &mut [[f64; 4]],
+    out: &mut [[f64; 3]],
 ) {
-    let ContactList { i: ci, j: cj, shear_force } = contacts;
-    let e = input.elements;
-    (shear_force.par_iter_mut(), out.par_iter_mut())
+    let ContactList {
+        i: ci,
+        j: cj,
+        shear_force,
+    } = contacts;
+    let kin = input.kinematics;
+    let c = chunk_len(ci.len(), MIN_PAIRS_PER_TASK);
+    (
+        ci.par_chunks(c),
+        cj.par_chunks(c),
+        shear_force.par_chunks_mut(c),
+        out.par_chunks_mut(2 * c),
+    )
         .into_par_iter()
-        .enumerate()
-        .with_min_len(MIN_PAIRS_PER_TASK)
-        .for_each(|(c, (history, out))| {
-            let (i, j) = (ci[c] as usize, cj[c] as usize);
-            let g = geometry::<ROT>(e, i, j);
-            let (ri, rj) = (e.radius[i], e.radius[j]);
-            let table = e.division[i] as usize * input.divisions + e.division[j] as usize;
-            let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT>(
-                &g,
-                ri + rj - g.distance,
-                &input.contact_table[table],
-                input.rate,
-                history,
-            );
-            *out = g.resultants(normal, shear, ri, rj);
+        .for_each(|(ci, cj, history, out)| {
+            let rows = ci
+                .iter()
+                .zip(cj)
+                .zip(history.iter_mut())
+                .zip(out.chunks_exact_mut(2));
+            for (((&i, &j), history), out) in rows {
+                let (a, b) = (&kin[i as usize], &kin[j as usize]);
+                let g = geometry::<ROT>(a, b);
+                let table = a.division as usize * input.divisions + b.division as usize;
+                let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT>(
+                    &g,
+                    a.radius + b.radius - g.distance,
+                    &input.contact_table[table],
+                    input.rate,
+                    history,
+                );
+                write_halves(out, g.resultants(normal, shear, a.radius, b.radius));
+            }
         });
 }

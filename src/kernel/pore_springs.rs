@@ -110,7 +110,10 @@ impl PoreSpringSet {
 
     /// Number of intact pore springs.
     pub fn intact_count(&self) -> usize {
-        self.state.iter().filter(|s| **s == PoreState::Intact).count()
+        self.state
+            .iter()
+            .filter(|s| **s == PoreState::Intact)
+            .count()
     }
 
     /// Adds an intact pore spring between i and j at their current configuration (2.4.3).
@@ -124,9 +127,8 @@ impl PoreSpringSet {
         self.rest_length.push((dx * dx + dz * dz).sqrt());
         self.rest_dx.push(dx);
         self.rest_dz.push(dz);
-        self.rest_rotation.push(
-            elements.radius[ia] * elements.phi[ia] + elements.radius[ib] * elements.phi[ib],
-        );
+        self.rest_rotation
+            .push(elements.radius[ia] * elements.phi[ia] + elements.radius[ib] * elements.phi[ib]);
         self.state.push(PoreState::Intact);
         self.cause.push(None);
         self.broken_at_step.push(NEVER);

@@ -1,7 +1,7 @@
 //! The model and its time step: [`Simulation::step`] is the EDEM cycle of paper 2.2-2.3.
 //!
-//! Determinism: the pair pass evaluates each pair once into its own slot; the element pass sums
-//! each element's slots in a fixed order (pore springs by index, then contacts by index); the
+//! Determinism: the pair pass evaluates each pair once into its own two half-slots (the force on
+//! i and, negated, on j); the element pass sums each element's half-slots in a fixed order (pore springs by index, then contacts by index); the
 //! only reductions across threads are a maximum and an integer count, which do not depend on
 //! order. A step therefore gives the same bits on any number of threads.
 
@@ -11,7 +11,10 @@ use super::elements::ElementSet;
 use super::integrators::Integrator;
 use super::material::{ContactConstants, Material};
 use super::neighbours::Neighbours;
-use super::pair_pass::{PairInputs, bond_pass, contact_pass, dispatch};
+use super::pair_pass::{
+    BondRest, Kinematics, PairInputs, bond_pass, contact_pass, dispatch, pack_bonds,
+    pack_kinematics,
+};
 use super::pore_law::PoreConstants;
 use super::pore_springs::{BreakEvent, PoreSpringSet};
 use super::timestep::{StabilityBound, StabilityInputs, stability_bound};
@@ -100,7 +103,9 @@ pub struct Simulation {
     /// Each element's pair resultant [FX, FZ, M] of the last step (2.2.13 without gravity and
     /// anchors): the reactions of support elements.
     pub force: Vec<[f64; 3]>,
-    pair_force: Vec<[f64; 4]>,
+    pair_force: Vec<[f64; 3]>,
+    kinematics: Vec<Kinematics>,
+    bond_rest: Vec<BondRest>,
     contact_table: Vec<ContactConstants>,
     pore_table: Vec<PoreConstants>,
     needs_rebuild: bool,
@@ -117,25 +122,44 @@ impl Simulation {
         config: SceneConfig,
     ) -> Result<Simulation, KernelError> {
         if materials.is_empty() {
-            return Err(KernelError::Invalid("a model needs at least one division".into()));
+            return Err(KernelError::Invalid(
+                "a model needs at least one division".into(),
+            ));
         }
         for (d, m) in materials.iter().enumerate() {
-            m.validate().map_err(|e| KernelError::Invalid(format!("division {d}: {e}")))?;
+            m.validate()
+                .map_err(|e| KernelError::Invalid(format!("division {d}: {e}")))?;
         }
-        elements.validate(materials.len()).map_err(KernelError::Invalid)?;
+        elements
+            .validate(materials.len())
+            .map_err(KernelError::Invalid)?;
         for (name, v) in [("dt", config.dt), ("skin", config.skin)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(KernelError::Invalid(format!("{name} = {v}: must be finite and > 0")));
+                return Err(KernelError::Invalid(format!(
+                    "{name} = {v}: must be finite and > 0"
+                )));
             }
         }
-        for (name, v) in [("gravity", config.gravity), ("global_damping", config.global_damping)] {
+        for (name, v) in [
+            ("gravity", config.gravity),
+            ("global_damping", config.global_damping),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(KernelError::Invalid(format!("{name} = {v}: must be finite and >= 0")));
+                return Err(KernelError::Invalid(format!(
+                    "{name} = {v}: must be finite and >= 0"
+                )));
             }
         }
         let n = elements.len() as u32;
-        if pore_springs.i.iter().chain(&pore_springs.j).any(|&k| k >= n) {
-            return Err(KernelError::Invalid("a pore spring names a missing element".into()));
+        if pore_springs
+            .i
+            .iter()
+            .chain(&pore_springs.j)
+            .any(|&k| k >= n)
+        {
+            return Err(KernelError::Invalid(
+                "a pore spring names a missing element".into(),
+            ));
         }
         let neighbours = Neighbours::new(&elements, &pore_springs, config.skin);
         let mut sim = Simulation {
@@ -148,6 +172,8 @@ impl Simulation {
             step: 0,
             neighbours,
             pair_force: Vec::new(),
+            kinematics: Vec::new(),
+            bond_rest: Vec::new(),
             contact_table: Vec::new(),
             pore_table: Vec::new(),
             needs_rebuild: true,
@@ -180,9 +206,10 @@ impl Simulation {
         material
             .validate()
             .map_err(|e| KernelError::Invalid(format!("division {division}: {e}")))?;
-        let slot = self.materials.get_mut(division).ok_or_else(|| {
-            KernelError::Invalid(format!("division {division} does not exist"))
-        })?;
+        let slot = self
+            .materials
+            .get_mut(division)
+            .ok_or_else(|| KernelError::Invalid(format!("division {division} does not exist")))?;
         *slot = material;
         self.rebuild_tables();
         Ok(())
@@ -232,12 +259,16 @@ impl Simulation {
             report.rebuilt = true;
         }
         // 2. pairs
+        if self.bond_rest.len() != self.pore_springs.len() {
+            self.bond_rest = pack_bonds(&self.pore_springs);
+        }
+        pack_kinematics(&self.elements, &mut self.kinematics);
         let fx = self.config.effects;
         let (nb, nc) = (self.pore_springs.len(), self.neighbours.contacts.len());
-        self.pair_force.resize(nb + nc, [0.0; 4]);
-        let (bond_out, contact_out) = self.pair_force.split_at_mut(nb);
+        self.pair_force.resize(2 * (nb + nc), [0.0; 3]);
+        let (bond_out, contact_out) = self.pair_force.split_at_mut(2 * nb);
         let input = PairInputs {
-            elements: &self.elements,
+            kinematics: &self.kinematics,
             contact_table: &self.contact_table,
             pore_table: &self.pore_table,
             divisions: self.materials.len(),
@@ -247,7 +278,7 @@ impl Simulation {
         let pores = &mut self.pore_springs;
         report.breaks = dispatch!(bond_pass [];
             [fx.friction, fx.contact_dashpots, fx.pore_springs, fx.pore_dashpots, fx.rotation];
-            (&input, pores, bond_out));
+            (&input, &self.bond_rest, pores, bond_out));
         let contacts = &mut self.neighbours.contacts;
         dispatch!(contact_pass []; [fx.friction, fx.contact_dashpots, fx.rotation];
             (&input, contacts, contact_out));
@@ -263,14 +294,14 @@ impl Simulation {
             dt: self.config.dt,
             gravity: self.config.gravity,
             global_damping: self.config.global_damping,
-            integrator: self.config.integrator,
         };
         let elements = &mut self.elements;
         let force = &mut self.force;
-        let moved = dispatch!(element_pass []; [fx.rotation, fx.gravity, fx.global_damping];
+        let paper = self.config.integrator == Integrator::Paper;
+        let moved = dispatch!(element_pass []; [paper, fx.rotation, fx.gravity, fx.global_damping];
             (&input, elements, force));
         let half_skin = 0.5 * self.neighbours.skin;
-        self.needs_rebuild = !(moved <= half_skin * half_skin);
+        self.needs_rebuild = moved > half_skin * half_skin || moved.is_nan();
         // 4. clock
         self.step += 1;
         self.time = self.step as f64 * self.config.dt;
@@ -325,7 +356,9 @@ impl Simulation {
         let e = &self.elements;
         let (sum, count) = (0..e.len())
             .filter(|&i| !e.motion[i].is_support())
-            .fold((0.0, 0usize), |(s, c), i| (s + e.vx[i].hypot(e.vz[i]), c + 1));
+            .fold((0.0, 0usize), |(s, c), i| {
+                (s + e.vx[i].hypot(e.vz[i]), c + 1)
+            });
         if count == 0 { 0.0 } else { sum / count as f64 }
     }
 

@@ -97,7 +97,11 @@ pub fn paper_is_stable(h: f64, xi: f64) -> bool {
         let dx_new = 0.5 * (v + v_new) * h;
         [x + dx_new, v_new, dx_new]
     };
-    let c = [apply(1.0, 0.0, 0.0), apply(0.0, 1.0, 0.0), apply(0.0, 0.0, 1.0)];
+    let c = [
+        apply(1.0, 0.0, 0.0),
+        apply(0.0, 1.0, 0.0),
+        apply(0.0, 0.0, 1.0),
+    ];
     let m = |r: usize, k: usize| c[k][r];
     let trace = m(0, 0) + m(1, 1) + m(2, 2);
     let minors = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0) + m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0)
@@ -180,7 +184,11 @@ pub fn stability_bound(s: &StabilityInputs) -> StabilityBound {
     let mut add_pair = |i: usize, j: usize, kn: f64, ks: f64, cn: f64, cs: f64| {
         let (dx, dz) = (e.x[j] - e.x[i], e.z[j] - e.z[i]);
         let d = (dx * dx + dz * dz).sqrt();
-        let (nx, nz) = if d > 0.0 { (dx / d, dz / d) } else { (1.0, 0.0) };
+        let (nx, nz) = if d > 0.0 {
+            (dx / d, dz / d)
+        } else {
+            (1.0, 0.0)
+        };
         let (mi, mj) = (inv_sqrt_mass(i), inv_sqrt_mass(j));
         let (ii, ij) = (inv_sqrt_inertia(i), inv_sqrt_inertia(j));
         let normal = [
@@ -212,7 +220,10 @@ pub fn stability_bound(s: &StabilityInputs) -> StabilityBound {
     let contact = |c: &ContactConstants| {
         let ks = if fx.friction { c.shear_stiffness } else { 0.0 };
         let (cn, cs) = if fx.contact_dashpots {
-            (c.normal_damping, if fx.friction { c.shear_damping } else { 0.0 })
+            (
+                c.normal_damping,
+                if fx.friction { c.shear_damping } else { 0.0 },
+            )
         } else {
             (0.0, 0.0)
         };
@@ -239,8 +250,11 @@ pub fn stability_bound(s: &StabilityInputs) -> StabilityBound {
         let (kn, ks, cn, cs) = contact(&ContactConstants::between(a, b));
         add_pair(i, j, kn, ks, cn, cs);
     }
-    let lagged_eta =
-        if fx.global_damping && s.integrator == Integrator::Paper { s.global_damping } else { 0.0 };
+    let lagged_eta = if fx.global_damping && s.integrator == Integrator::Paper {
+        s.global_damping
+    } else {
+        0.0
+    };
     let mut bound = StabilityBound {
         dt_max: f64::INFINITY,
         dt_paper_rule: paper_rule(s.elements, s.materials),
@@ -291,8 +305,16 @@ pub fn stability_bound(s: &StabilityInputs) -> StabilityBound {
 
 /// The paper's rule D_min/V (3.3.1) with V the fastest P-wave speed the divisions imply.
 pub fn paper_rule(elements: &ElementSet, materials: &[Material]) -> f64 {
-    let d_min = 2.0 * elements.radius.iter().cloned().fold(f64::INFINITY, f64::min);
-    let v = materials.iter().map(|m| m.p_wave_speed()).fold(0.0, f64::max);
+    let d_min = 2.0
+        * elements
+            .radius
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+    let v = materials
+        .iter()
+        .map(|m| m.p_wave_speed())
+        .fold(0.0, f64::max);
     if v > 0.0 { d_min / v } else { f64::INFINITY }
 }
 

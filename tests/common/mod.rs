@@ -62,3 +62,29 @@ pub fn pore_springs_only() -> Effects {
         ..Effects::NONE
     }
 }
+
+/// Uniform numbers in [0, 1) from a seeded ChaCha8 stream.
+pub struct Uniform(rand_chacha::ChaCha8Rng);
+
+impl Uniform {
+    pub fn new(seed: u64) -> Uniform {
+        use rand_chacha::rand_core::SeedableRng;
+        Uniform(rand_chacha::ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    pub fn next(&mut self) -> f64 {
+        use rand_chacha::rand_core::Rng;
+        (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `n` discs of radius 0.5..1.5 m placed at random (overlapping) in a `side` x `side` box.
+pub fn random_discs(n: usize, side: f64, seed: u64, motion: Motion, m: &Material) -> ElementSet {
+    let mut u = Uniform::new(seed);
+    let mut e = ElementSet::default();
+    for _ in 0..n {
+        let (x, z, r) = (u.next() * side, u.next() * side, 0.5 + u.next());
+        e.push(x, z, r, 0, m, motion);
+    }
+    e
+}
