@@ -10,7 +10,8 @@ use edem_pipe::kernel::*;
 fn head_on(c_en: f64) -> (f64, f64) {
     let mut m = material(1000.0, 1e8, 0.0);
     m.element_normal_damping = c_en;
-    let mut e = two_discs(0.0, 2.05, Motion::Free, Motion::Free, &m);
+    // 1 m apart, ten skins: the contact can only form through a neighbour rebuild.
+    let mut e = two_discs(0.0, 3.0, Motion::Free, Motion::Free, &m);
     e.set_velocity(0, 1.0, 0.0);
     e.set_velocity(1, -1.0, 0.0);
     let effects = Effects {
@@ -27,7 +28,7 @@ fn head_on(c_en: f64) -> (f64, f64) {
     .unwrap();
     let mut contact_steps = 0u64;
     let mut touched = false;
-    for _ in 0..200_000 {
+    for _ in 0..2_000_000 {
         sim.step();
         let in_contact = sim.force[0][0] != 0.0;
         touched |= in_contact;
@@ -36,6 +37,10 @@ fn head_on(c_en: f64) -> (f64, f64) {
             break;
         }
     }
+    assert!(
+        touched && sim.neighbours.builds > 1,
+        "the new contact formed after a rebuild"
+    );
     let rebound = sim.elements.vx[1] - sim.elements.vx[0];
     (rebound / 2.0, contact_steps as f64 * dt)
 }
@@ -43,6 +48,7 @@ fn head_on(c_en: f64) -> (f64, f64) {
 #[test]
 fn undamped_head_on_rebounds_at_approach_speed_after_half_a_period() {
     let (ratio, duration) = head_on(0.0);
+    eprintln!("undamped head-on: rebound/approach {ratio:.6}, contact {duration:.6e} s");
     assert!((ratio - 1.0).abs() < 1e-3, "rebound/approach = {ratio}");
     let m_eff: f64 = 500.0;
     let expected = std::f64::consts::PI * (m_eff / 1e8).sqrt();
@@ -57,6 +63,7 @@ fn damped_head_on_has_the_linear_dashpot_restitution() {
     let xi: f64 = 0.3;
     let c = 2.0 * xi * (500.0f64 * 1e8).sqrt();
     let (ratio, _) = head_on(c);
+    eprintln!("damped head-on: restitution {ratio:.6}");
     let expected = (-std::f64::consts::PI * xi / (1.0 - xi * xi).sqrt()).exp();
     assert!(
         (ratio / expected - 1.0).abs() < 0.01,
@@ -97,6 +104,7 @@ fn disc_sliding_on_a_fixed_support_under_gravity_decelerates_at_mu_g() {
     assert!(v2 > 0.0, "still sliding");
     let deceleration = -(v2 - v1) / (t2 - t1);
     let expected = 0.4 * g;
+    eprintln!("sliding: deceleration {deceleration:.6} m/s^2, mu*g {expected:.6}");
     assert!(
         (deceleration / expected - 1.0).abs() < 0.01,
         "deceleration {deceleration}, expected {expected}"

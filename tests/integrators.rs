@@ -44,6 +44,7 @@ fn paper_integrator_amplifies_by_sqrt_one_plus_half_omega_dt_squared_per_step() 
     let (first, last) = (peaks[1], peaks[peaks.len() - 1]);
     let measured = (last.1 / first.1).ln() / (last.0 - first.0) as f64;
     let predicted = (1.0 + 0.5 * h * h).sqrt().ln();
+    eprintln!("paper scheme: growth per step {measured:.6e}, predicted {predicted:.6e}");
     assert!(
         (measured / predicted - 1.0).abs() < 0.01,
         "growth per step {measured:e}, predicted {predicted:e}"
@@ -74,6 +75,7 @@ fn verlet_keeps_the_energy_of_an_undamped_oscillator_bounded_over_1e5_steps() {
             late = late.max(e);
         }
     }
+    eprintln!("verlet: max energy first/last 1,000 steps {early:.9e} / {late:.9e}");
     assert!(
         (late / early - 1.0).abs() < 1e-4,
         "no secular growth: {early} -> {late}"

@@ -103,3 +103,47 @@ fn lattice_bound_stays_below_the_true_limit_and_a_stable_dt_runs_without_growth(
         sim.kinetic_energy()
     );
 }
+
+#[test]
+fn a_material_change_that_breaks_the_bound_is_refused_and_leaves_the_model_unchanged() {
+    let m = Material::paper_table_6_1();
+    let (e, pores) = sheared_lattice(m, 0.0);
+    let mut sim = Simulation::new(e, pores, vec![m], SceneConfig::new(5e-5, 0.25)).unwrap();
+    let mut weaker = m;
+    weaker.critical_strain = 1.05;
+    weaker.cohesion = 5.0e9;
+    sim.set_material(0, weaker).unwrap();
+    assert_eq!(
+        sim.materials()[0],
+        weaker,
+        "lowering beta and C is accepted"
+    );
+    let mut stiffer = weaker;
+    stiffer.pore_normal_stiffness *= 1e4; // omega up about 70-fold: the dashpots no longer set the bound
+    let err = sim.set_material(0, stiffer).unwrap_err();
+    assert!(matches!(err, KernelError::UnstableTimeStep(_)), "{err}");
+    assert_eq!(
+        sim.materials()[0],
+        weaker,
+        "the refused change is not applied"
+    );
+}
+
+#[test]
+fn pore_springs_added_after_construction_act_like_ones_set_before() {
+    let m = material(1000.0, K_TEST, K_TEST);
+    let e = two_discs(0.0, 2.1, Motion::FIXED, Motion::Free, &m);
+    let pores = PoreSpringSet::bond(&e, &[m]);
+    let mut e_moved = e.clone();
+    e_moved.x[1] = 2.15;
+    let c = config(1e-4, Integrator::Verlet, pore_springs_only());
+    let mut before = Simulation::new(e_moved.clone(), pores.clone(), vec![m], c).unwrap();
+    let mut after = Simulation::new(e_moved, PoreSpringSet::default(), vec![m], c).unwrap();
+    after.pore_springs = pores;
+    before.run(50);
+    after.run(50);
+    assert_eq!(before.elements, after.elements);
+    assert!(before.elements.x[1] < 2.15, "the spring pulled");
+}
+
+const K_TEST: f64 = 1e8;

@@ -42,6 +42,7 @@ fn bonded_chain_carries_the_longitudinal_wave_at_d_sqrt_k_over_m() {
     }
     let measured = (stations[1] - stations[0]) as f64 * d / (arrival[1] - arrival[0]);
     let expected = d * (k / mass).sqrt();
+    eprintln!("chain: wave speed {measured:.3} m/s, d*sqrt(k/m) {expected:.3} m/s");
     assert!(
         (measured / expected - 1.0).abs() < 0.02,
         "wave speed {measured} m/s, expected {expected} m/s"

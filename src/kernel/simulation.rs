@@ -180,6 +180,7 @@ impl Simulation {
             events: Vec::new(),
         };
         sim.rebuild_tables();
+        sim.bond_rest = pack_bonds(&sim.pore_springs);
         sim.neighbours.rebuild(&sim.elements, &sim.pore_springs);
         sim.needs_rebuild = false;
         let bound = sim.stability();
@@ -202,6 +203,8 @@ impl Simulation {
     }
 
     /// Changes a division's material between steps (stages lower beta and C over time).
+    /// A change that would put dt above the stability bound is refused and leaves the model
+    /// as it was (unless `allow_unstable_dt`).
     pub fn set_material(&mut self, division: usize, material: Material) -> Result<(), KernelError> {
         material
             .validate()
@@ -210,7 +213,21 @@ impl Simulation {
             .materials
             .get_mut(division)
             .ok_or_else(|| KernelError::Invalid(format!("division {division} does not exist")))?;
-        *slot = material;
+        let old = std::mem::replace(slot, material);
+        let stiffer = material.composite_normal_stiffness() > old.composite_normal_stiffness()
+            || material.composite_shear_stiffness() > old.composite_shear_stiffness()
+            || material.density < old.density
+            || material.element_normal_damping > old.element_normal_damping
+            || material.element_shear_damping > old.element_shear_damping
+            || material.pore_normal_damping > old.pore_normal_damping
+            || material.pore_shear_damping > old.pore_shear_damping;
+        if stiffer
+            && !self.config.allow_unstable_dt
+            && let Some(message) = self.stability().refusal(self.config.dt)
+        {
+            self.materials[division] = old;
+            return Err(KernelError::UnstableTimeStep(message));
+        }
         self.rebuild_tables();
         Ok(())
     }
@@ -223,6 +240,15 @@ impl Simulation {
     /// Turns effects on or off between steps.
     pub fn set_effects(&mut self, effects: Effects) {
         self.config.effects = effects;
+    }
+
+    /// After elements or pore springs were added: new bonded lists, packed rest data and a
+    /// neighbour rebuild before the next pair pass.
+    fn restructure(&mut self) {
+        self.neighbours = Neighbours::new(&self.elements, &self.pore_springs, self.config.skin);
+        self.bond_rest = pack_bonds(&self.pore_springs);
+        self.force.resize(self.elements.len(), [0.0; 3]);
+        self.needs_rebuild = true;
     }
 
     fn rebuild_tables(&mut self) {
@@ -253,15 +279,17 @@ impl Simulation {
     /// 4. advance the clock.
     pub fn step(&mut self) -> StepReport {
         let mut report = StepReport::default();
-        // 1. neighbours
+        // 1. neighbours (and the packed pair data, if a stage added elements or pore springs)
+        if self.force.len() != self.elements.len()
+            || self.bond_rest.len() != self.pore_springs.len()
+        {
+            self.restructure();
+        }
         if self.needs_rebuild {
             self.neighbours.rebuild(&self.elements, &self.pore_springs);
             report.rebuilt = true;
         }
         // 2. pairs
-        if self.bond_rest.len() != self.pore_springs.len() {
-            self.bond_rest = pack_bonds(&self.pore_springs);
-        }
         pack_kinematics(&self.elements, &mut self.kinematics);
         let fx = self.config.effects;
         let (nb, nc) = (self.pore_springs.len(), self.neighbours.contacts.len());
