@@ -110,3 +110,28 @@ fn global_damping_decays_velocity_as_exp_minus_eta_t_and_brings_the_model_to_res
         );
     }
 }
+
+#[test]
+fn an_element_ejected_at_high_speed_neither_panics_nor_grows_memory() {
+    let m = material(1000.0, 1e8, 1e8);
+    let mut e = random_discs(400, 60.0, 3, Motion::Free, &m);
+    e.set_velocity(17, 3.0e8, -1.0e8); // leaves the model at once, far beyond any sensible domain
+    let mut c = config(1e-5, Integrator::Verlet, Effects::default());
+    c.allow_unstable_dt = true;
+    let mut sim = Simulation::new(e, PoreSpringSet::default(), vec![m], c).unwrap();
+    let list = sim.neighbours.contacts.len();
+    for _ in 0..2_000 {
+        sim.step();
+    }
+    assert!(
+        sim.elements.x[17] > 5e6,
+        "the element flew away: x = {}",
+        sim.elements.x[17]
+    );
+    assert!(sim.elements.x[17].is_finite());
+    assert!(sim.neighbours.builds > 1000, "its motion forces rebuilds");
+    assert!(
+        sim.neighbours.contacts.len() < 4 * list.max(100),
+        "the lists stay bounded"
+    );
+}
