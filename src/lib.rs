@@ -1,5 +1,10 @@
 //! edem-pipe: the Extended Distinct Element Method (EDEM) of "Computer Simulations of Dynamic
-//! Fracture and Rupture Propagation", as a library. The kernel (paper sections 2 and 3) is in
-//! [`kernel`].
+//! Fracture and Rupture Propagation", as a library and a reproducible pipeline.
+//!
+//! Arrows point one way: [`cli`] -> [`pipeline`] -> [`stages`] -> [`kernel`]; the kernel
+//! depends on nothing of ours.
 
+pub mod cli;
 pub mod kernel;
+pub mod pipeline;
+pub mod stages;

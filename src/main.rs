@@ -1,18 +1,17 @@
-//! The `edem-pipe` command line. The pipeline runner (`edem-pipe run PIPELINE`) comes with the
-//! pipeline; this binary now offers the kernel's time-step check on the paper's fault model.
+//! The `edem-pipe` command line: parses, dispatches to one function per verb (src/cli/), and
+//! maps the result to an exit code (0 ok, 1 a stage failed, 2 bad input).
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use edem_pipe::kernel::{
-    Integrator, LatticeSupports, Material, PoreSpringSet, SceneConfig, Simulation, square_lattice,
-};
+use edem_pipe::cli::{self, Exit};
 
 #[derive(Parser)]
 #[command(
     name = "edem-pipe",
     version,
-    about = "EDEM fracture and rupture experiments"
+    about = "EDEM fracture and rupture experiments as a cached pipeline"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -21,6 +20,70 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Runs a pipeline: each stage from the cache or run, saying why.
+    Run {
+        /// The pipeline file (YAML).
+        pipeline: PathBuf,
+        /// Run only this stage and what it needs (repeatable).
+        #[arg(long)]
+        only: Vec<String>,
+        /// Rerun this stage even if cached (repeatable).
+        #[arg(long)]
+        force: Vec<String>,
+        /// Say what would run; run nothing.
+        #[arg(long)]
+        dry_run: bool,
+        /// Stages run at the same time.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Threads of the shared rayon pool (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Cache directory (default: $EDEM_PIPE_CACHE, else .edem-pipe/ beside the pipeline).
+        #[arg(long)]
+        cache: Option<PathBuf>,
+        /// Print only the run table.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// What would run and why, without running.
+    Status {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+    },
+    /// The stages and what they need.
+    Dag {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// Graphviz dot instead of text.
+        #[arg(long)]
+        dot: bool,
+    },
+    /// A cached stage: manifest, tables and schemas, summary row.
+    Show {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// The stage.
+        stage: String,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+    },
+    /// Removes objects that none of the given pipelines reference, and leftover temporaries.
+    Gc {
+        /// The pipelines whose current objects to keep.
+        #[arg(required = true)]
+        pipelines: Vec<PathBuf>,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+        /// Say what would be removed.
+        #[arg(long)]
+        dry_run: bool,
+    },
     /// Stability bound of the paper's section-6 fault model (Table 6.1) for a time step.
     Timestep {
         /// Rows of the square lattice.
@@ -38,80 +101,74 @@ enum Command {
     },
 }
 
-#[derive(Clone, Copy, ValueEnum)]
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum IntegratorArg {
     Verlet,
     Paper,
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() {
+                Exit::BadInput as u8
+            } else {
+                0
+            });
+        }
+    };
+    let threads = |t: Option<usize>| {
+        t.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    };
+    let exit = match cli.command {
+        Command::Run {
+            pipeline,
+            only,
+            force,
+            dry_run,
+            jobs,
+            threads: t,
+            cache,
+            quiet,
+        } => cli::run::run(&cli::run::RunArgs {
+            pipeline,
+            only,
+            force,
+            dry_run,
+            jobs,
+            threads: threads(t),
+            cache,
+            quiet,
+        }),
+        Command::Status { pipeline, cache } => cli::run::run(&cli::run::RunArgs {
+            pipeline,
+            only: vec![],
+            force: vec![],
+            dry_run: true,
+            jobs: 1,
+            threads: 1,
+            cache,
+            quiet: false,
+        }),
+        Command::Dag { pipeline, dot } => cli::dag::dag(&pipeline, dot),
+        Command::Show {
+            pipeline,
+            stage,
+            cache,
+        } => cli::show::show(&pipeline, &stage, cache.as_deref()),
+        Command::Gc {
+            pipelines,
+            cache,
+            dry_run,
+        } => cli::gc::gc(&pipelines, cache.as_deref(), dry_run),
         Command::Timestep {
             rows,
             columns,
             dt,
             integrator,
-        } => timestep(rows, columns, dt, integrator),
-    }
-}
-
-fn timestep(rows: usize, columns: usize, dt: f64, integrator: IntegratorArg) -> ExitCode {
-    if rows == 0 || columns == 0 || rows.saturating_mul(columns) > 10_000_000 {
-        eprintln!("error: --rows and --columns must be >= 1 with at most 1e7 elements");
-        return ExitCode::from(2);
-    }
-    let material = Material::paper_table_6_1();
-    let lattice = square_lattice(
-        rows,
-        columns,
-        2.5,
-        5.0,
-        LatticeSupports::PAPER,
-        0,
-        &material,
-    );
-    let pores = PoreSpringSet::bond(&lattice.elements, &[material]);
-    let mut config = SceneConfig::new(dt, 0.25);
-    config.integrator = match integrator {
-        IntegratorArg::Verlet => Integrator::Verlet,
-        IntegratorArg::Paper => Integrator::Paper,
+        } => cli::timestep::timestep(rows, columns, dt, integrator == IntegratorArg::Paper),
     };
-    config.allow_unstable_dt = true;
-    let sim = match Simulation::new(lattice.elements, pores, vec![material], config) {
-        Ok(sim) => sim,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let bound = sim.stability();
-    println!("Table 6.1 fault model, {rows} x {columns} discs of radius 2.5 m");
-    println!(
-        "  density rho = {:.2} kg/m^2 (from Vp = 3.05 km/s)",
-        material.density
-    );
-    println!("  element mass = {:.1} kg", material.disc_mass(2.5));
-    println!("  pore springs = {}", sim.pore_springs.len());
-    println!(
-        "  paper's rule D_min/V (3.3.1) = {:.4e} s",
-        bound.dt_paper_rule
-    );
-    println!(
-        "  stability bound ({}) = {:.4e} s (omega_max {:.1} rad/s, damping ratio {:.3})",
-        bound.integrator.name(),
-        bound.dt_max,
-        bound.omega,
-        bound.damping_ratio
-    );
-    match bound.refusal(dt) {
-        None => {
-            println!("  dt = {dt:.4e} s: accepted");
-            ExitCode::SUCCESS
-        }
-        Some(message) => {
-            eprintln!("error: {message}");
-            ExitCode::from(2)
-        }
-    }
+    ExitCode::from(exit as u8)
 }

@@ -1,0 +1,69 @@
+//! `edem-pipe timestep`: the stability bound of the paper's section-6 fault model (Table 6.1)
+//! for a time step.
+
+use super::Exit;
+use crate::kernel::{
+    Integrator, LatticeSupports, Material, PoreSpringSet, SceneConfig, Simulation, square_lattice,
+};
+
+/// Prints the bound and whether `dt` is accepted.
+pub fn timestep(rows: usize, columns: usize, dt: f64, paper: bool) -> Exit {
+    if rows == 0 || columns == 0 || rows.saturating_mul(columns) > 10_000_000 {
+        eprintln!("error: --rows and --columns must be >= 1 with at most 1e7 elements");
+        return Exit::BadInput;
+    }
+    let material = Material::paper_table_6_1();
+    let lattice = square_lattice(
+        rows,
+        columns,
+        2.5,
+        5.0,
+        LatticeSupports::PAPER,
+        0,
+        &material,
+    );
+    let pores = PoreSpringSet::bond(&lattice.elements, &[material]);
+    let mut config = SceneConfig::new(dt, 0.25);
+    config.integrator = if paper {
+        Integrator::Paper
+    } else {
+        Integrator::Verlet
+    };
+    config.allow_unstable_dt = true;
+    let sim = match Simulation::new(lattice.elements, pores, vec![material], config) {
+        Ok(sim) => sim,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Exit::BadInput;
+        }
+    };
+    let bound = sim.stability();
+    println!("Table 6.1 fault model, {rows} x {columns} discs of radius 2.5 m");
+    println!(
+        "  density rho = {:.2} kg/m^2 (from Vp = 3.05 km/s)",
+        material.density
+    );
+    println!("  element mass = {:.1} kg", material.disc_mass(2.5));
+    println!("  pore springs = {}", sim.pore_springs.len());
+    println!(
+        "  paper's rule D_min/V (3.3.1) = {:.4e} s",
+        bound.dt_paper_rule
+    );
+    println!(
+        "  stability bound ({}) = {:.4e} s (omega_max {:.1} rad/s, damping ratio {:.3})",
+        bound.integrator.name(),
+        bound.dt_max,
+        bound.omega,
+        bound.damping_ratio
+    );
+    match bound.refusal(dt) {
+        None => {
+            println!("  dt = {dt:.4e} s: accepted");
+            Exit::Ok
+        }
+        Some(message) => {
+            eprintln!("error: {message}");
+            Exit::BadInput
+        }
+    }
+}

@@ -1,0 +1,248 @@
+//! Cache keys: what is hashed, what is never hashed, and why a key changed.
+//!
+//! A stage's key is the sha256 of a canonical encoding (keys sorted, numbers normalised) of
+//! its [`KeyRecord`]:
+//! - the key scheme's version and the hash algorithm's name, so that either can change later
+//!   without old objects being misread;
+//! - the stage kind and the kind's version;
+//! - its fully resolved parameters (materials as values, defaults filled in): formatting,
+//!   comments and key order of the YAML never reach the key;
+//! - the content hashes of the upstream outputs it reads, in `needs` order: an upstream stage
+//!   that reruns and produces identical tables reruns nothing downstream;
+//! - the seed it derives from the pipeline seed and its name (only kinds that draw random
+//!   numbers), so renaming a deterministic stage reruns nothing;
+//! - the code fingerprint: a hash of the crate's source and Cargo.lock made at build time, so
+//!   any change to the code reruns everything.
+//!
+//! Never hashed: modification times, absolute paths, the pipeline's or the stage's name (but
+//! through the seed), the crate version string. Moving the project keeps its cache valid.
+
+use std::fmt::Write as _;
+
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+use super::tables::hex;
+
+/// The key scheme's version.
+pub const KEY_SCHEME: &str = "edem-pipe-key-1";
+/// The hash algorithm.
+pub const HASH_ALGORITHM: &str = "sha256";
+/// The code fingerprint of this build (see build.rs).
+pub const CODE_FINGERPRINT: &str = env!("EDEM_CODE_FINGERPRINT");
+
+/// Everything a stage's key covers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyRecord {
+    /// Stage kind.
+    pub kind: String,
+    /// Kind version.
+    pub kind_version: u32,
+    /// Resolved parameters.
+    pub params: Value,
+    /// Output hashes of the upstream stages, in `needs` order.
+    pub upstream: Vec<String>,
+    /// The derived seed, for kinds that use one.
+    pub seed: Option<u64>,
+    /// The code fingerprint.
+    pub code: String,
+}
+
+impl KeyRecord {
+    /// The record as JSON (scheme and algorithm included), as manifests store it.
+    pub fn to_json(&self) -> Value {
+        serde_json::json!({
+            "scheme": KEY_SCHEME,
+            "hash": HASH_ALGORITHM,
+            "kind": self.kind,
+            "kind_version": self.kind_version,
+            "params": self.params,
+            "upstream": self.upstream,
+            "seed": self.seed,
+            "code": self.code,
+        })
+    }
+
+    /// The key: sha256 of the canonical encoding, hex.
+    pub fn key(&self) -> String {
+        hex(&Sha256::digest(canonical(&self.to_json()).as_bytes()))
+    }
+}
+
+/// The seed a stage derives: the first 8 bytes of sha256(pipeline seed, stage name).
+pub fn derive_seed(pipeline_seed: u64, stage: &str) -> u64 {
+    let mut h = Sha256::new();
+    h.update(b"edem-pipe-seed\0");
+    h.update(pipeline_seed.to_le_bytes());
+    h.update(stage.as_bytes());
+    let d = h.finalize();
+    u64::from_le_bytes(d[..8].try_into().expect("8 bytes"))
+}
+
+/// Canonical JSON: object keys sorted by bytes, no spaces, floats in shortest round-trip form
+/// with -0 written as 0, integers as integers.
+pub fn canonical(v: &Value) -> String {
+    let mut out = String::new();
+    write_canonical(v, &mut out);
+    out
+}
+
+fn write_canonical(v: &Value, out: &mut String) {
+    match v {
+        Value::Null => out.push_str("null"),
+        Value::Bool(b) => out.push_str(if *b { "true" } else { "false" }),
+        Value::Number(n) => {
+            if let Some(u) = n.as_u64() {
+                let _ = write!(out, "{u}");
+            } else if let Some(i) = n.as_i64() {
+                let _ = write!(out, "{i}");
+            } else {
+                let f = n.as_f64().unwrap_or(0.0);
+                let f = if f == 0.0 { 0.0 } else { f };
+                let _ = write!(out, "{f:?}");
+            }
+        }
+        Value::String(s) => out.push_str(&Value::String(s.clone()).to_string()),
+        Value::Array(items) => {
+            out.push('[');
+            for (k, item) in items.iter().enumerate() {
+                if k > 0 {
+                    out.push(',');
+                }
+                write_canonical(item, out);
+            }
+            out.push(']');
+        }
+        Value::Object(map) => {
+            let mut keys: Vec<&String> = map.keys().collect();
+            keys.sort();
+            out.push('{');
+            for (k, key) in keys.iter().enumerate() {
+                if k > 0 {
+                    out.push(',');
+                }
+                out.push_str(&Value::String((*key).clone()).to_string());
+                out.push(':');
+                write_canonical(&map[*key], out);
+            }
+            out.push('}');
+        }
+    }
+}
+
+/// Why a stage's key differs from the last run's: the first difference, fields compared in a
+/// fixed order. `upstream_names` names the needed stages for the message.
+pub fn dirty_reason(old: &Value, new: &Value, upstream_names: &[String]) -> String {
+    for field in ["scheme", "hash"] {
+        if old.get(field) != new.get(field) {
+            return format!("cache key scheme changed ({field})");
+        }
+    }
+    if old.get("code") != new.get("code") {
+        return "code changed".into();
+    }
+    for field in ["kind", "kind_version"] {
+        if old.get(field) != new.get(field) {
+            return format!(
+                "{field} {} -> {}",
+                show(old.get(field)),
+                show(new.get(field))
+            );
+        }
+    }
+    if let Some(d) = first_difference("params", old.get("params"), new.get("params")) {
+        return d;
+    }
+    if old.get("seed") != new.get("seed") {
+        return "seed changed".into();
+    }
+    let (a, b) = (old.get("upstream"), new.get("upstream"));
+    if a != b {
+        let (a, b) = (array(a), array(b));
+        for (k, name) in upstream_names.iter().enumerate() {
+            if a.get(k) != b.get(k) {
+                return format!("upstream {name} changed");
+            }
+        }
+        return "upstream changed".into();
+    }
+    "key changed".into()
+}
+
+fn array(v: Option<&Value>) -> Vec<Value> {
+    v.and_then(Value::as_array).cloned().unwrap_or_default()
+}
+
+fn show(v: Option<&Value>) -> String {
+    match v {
+        None => "(none)".into(),
+        Some(v) => canonical(v),
+    }
+}
+
+fn first_difference(path: &str, a: Option<&Value>, b: Option<&Value>) -> Option<String> {
+    match (a, b) {
+        (Some(Value::Object(x)), Some(Value::Object(y))) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            keys.into_iter()
+                .find_map(|k| first_difference(&format!("{path}.{k}"), x.get(k), y.get(k)))
+        }
+        (x, y) if x != y => Some(format!("{path} {} -> {}", show(x), show(y))),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn record(params: Value) -> KeyRecord {
+        KeyRecord {
+            kind: "lattice".into(),
+            kind_version: 1,
+            params,
+            upstream: vec![],
+            seed: None,
+            code: "c".into(),
+        }
+    }
+
+    #[test]
+    fn canonical_form_sorts_keys_and_normalises_numbers() {
+        let a = json!({"b": 1.1, "a": {"y": -0.0, "x": 2}});
+        assert_eq!(canonical(&a), r#"{"a":{"x":2,"y":0.0},"b":1.1}"#);
+    }
+
+    #[test]
+    fn key_changes_with_params_and_not_with_key_order() {
+        let a = record(json!({"rows": 5, "radius": 2.5}));
+        let b = record(json!({"radius": 2.5, "rows": 5}));
+        let c = record(json!({"radius": 2.5, "rows": 6}));
+        assert_eq!(a.key(), b.key());
+        assert_ne!(a.key(), c.key());
+        assert_eq!(a.key().len(), 64);
+    }
+
+    #[test]
+    fn dirty_reason_names_the_first_difference() {
+        let a = record(json!({"material": {"critical_strain": 1.1}, "rows": 5})).to_json();
+        let b = record(json!({"material": {"critical_strain": 1.05}, "rows": 5})).to_json();
+        assert_eq!(
+            dirty_reason(&a, &b, &[]),
+            "params.material.critical_strain 1.1 -> 1.05"
+        );
+        let mut c = b.clone();
+        c["code"] = json!("other");
+        assert_eq!(dirty_reason(&b, &c, &[]), "code changed");
+    }
+
+    #[test]
+    fn derived_seeds_differ_by_stage_and_are_stable() {
+        assert_eq!(derive_seed(1, "a"), derive_seed(1, "a"));
+        assert_ne!(derive_seed(1, "a"), derive_seed(1, "b"));
+        assert_ne!(derive_seed(1, "a"), derive_seed(2, "a"));
+    }
+}

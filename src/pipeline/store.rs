@@ -1,0 +1,210 @@
+//! The content-addressed store.
+//!
+//! Layout under the cache directory:
+//! - `objects/ab/abcdef.../`: one finished object per key: its Parquet tables and
+//!   `manifest.json`. An object appears only by a directory rename of a complete temporary
+//!   directory, so a killed run never leaves a half-written object.
+//! - `tmp/KEY.PID.N/`: objects being made; leftovers of killed runs, removed by `gc`.
+//! - `locks/KEY.lock`: one lock file per key; a run holds it while it makes the object, so two
+//!   runs on one cache never make the same object at once (the second waits, then finds it).
+//! - `runs/PIPELINE.json`: each stage's key record of the last run, to explain the next rerun.
+
+use std::fs::{self, File};
+use std::io;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// A cache directory.
+#[derive(Clone, Debug)]
+pub struct Store {
+    root: PathBuf,
+}
+
+/// A held per-key lock (released on drop).
+pub struct KeyLock {
+    _file: File,
+}
+
+static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+impl Store {
+    /// The store at `root` (created on first write).
+    pub fn new(root: impl Into<PathBuf>) -> Store {
+        Store { root: root.into() }
+    }
+
+    /// The cache directory.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// Where the object of `key` lives.
+    pub fn object_dir(&self, key: &str) -> PathBuf {
+        self.root
+            .join("objects")
+            .join(&key[..2.min(key.len())])
+            .join(key)
+    }
+
+    /// Whether the object of `key` is complete in the store.
+    pub fn has(&self, key: &str) -> bool {
+        self.object_dir(key).join("manifest.json").is_file()
+    }
+
+    /// Takes the lock of `key`; calls `waiting` once if another run holds it.
+    pub fn lock(&self, key: &str, waiting: impl FnOnce()) -> io::Result<KeyLock> {
+        let dir = self.root.join("locks");
+        fs::create_dir_all(&dir)?;
+        let file = File::options()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(dir.join(format!("{key}.lock")))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(fs::TryLockError::WouldBlock) => {
+                waiting();
+                file.lock()?;
+            }
+            Err(fs::TryLockError::Error(e)) => return Err(e),
+        }
+        Ok(KeyLock { _file: file })
+    }
+
+    /// A fresh temporary directory for making the object of `key`.
+    pub fn temp_dir(&self, key: &str) -> io::Result<PathBuf> {
+        let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+        let dir = self
+            .root
+            .join("tmp")
+            .join(format!("{key}.{}.{n}", std::process::id()));
+        fs::create_dir_all(&dir)?;
+        Ok(dir)
+    }
+
+    /// Moves a complete temporary directory into place as the object of `key`. If the object
+    /// exists already (made by another run), the temporary directory is removed instead.
+    pub fn commit(&self, temp: &Path, key: &str) -> io::Result<PathBuf> {
+        let target = self.object_dir(key);
+        if let Some(parent) = target.parent() {
+            fs::create_dir_all(parent)?;
+        }
+        sync_dir(temp)?;
+        if target.exists() {
+            fs::remove_dir_all(temp)?;
+            return Ok(target);
+        }
+        match fs::rename(temp, &target) {
+            Ok(()) => {}
+            Err(_) if target.join("manifest.json").is_file() => fs::remove_dir_all(temp)?,
+            Err(e) => return Err(e),
+        }
+        if let Some(parent) = target.parent() {
+            sync_dir(parent)?;
+        }
+        Ok(target)
+    }
+
+    /// Reads the last run's record of a pipeline (stage name -> JSON).
+    pub fn last_run(&self, pipeline: &str) -> serde_json::Map<String, serde_json::Value> {
+        let path = self.root.join("runs").join(format!("{pipeline}.json"));
+        fs::read_to_string(path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v.as_object().cloned())
+            .unwrap_or_default()
+    }
+
+    /// Records a pipeline's run (atomically: written aside, then renamed).
+    pub fn record_run(
+        &self,
+        pipeline: &str,
+        stages: &serde_json::Map<String, serde_json::Value>,
+    ) -> io::Result<()> {
+        let dir = self.root.join("runs");
+        fs::create_dir_all(&dir)?;
+        let temp = dir.join(format!(".{pipeline}.{}.json", std::process::id()));
+        let text = serde_json::to_string_pretty(&serde_json::Value::Object(stages.clone()))
+            .map_err(io::Error::other)?;
+        fs::write(&temp, text)?;
+        fs::rename(&temp, dir.join(format!("{pipeline}.json")))
+    }
+
+    /// Every object key in the store.
+    pub fn object_keys(&self) -> io::Result<Vec<String>> {
+        let mut keys = Vec::new();
+        let objects = self.root.join("objects");
+        if !objects.is_dir() {
+            return Ok(keys);
+        }
+        for prefix in fs::read_dir(objects)? {
+            for entry in fs::read_dir(prefix?.path())? {
+                keys.push(entry?.file_name().to_string_lossy().into_owned());
+            }
+        }
+        keys.sort();
+        Ok(keys)
+    }
+
+    /// Temporary directories no live run is using (its key's lock can be taken).
+    pub fn stale_temps(&self) -> io::Result<Vec<PathBuf>> {
+        let mut out = Vec::new();
+        let tmp = self.root.join("tmp");
+        if !tmp.is_dir() {
+            return Ok(out);
+        }
+        for entry in fs::read_dir(tmp)? {
+            let path = entry?.path();
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let key = name.split('.').next().unwrap_or("").to_string();
+            let lock = self.root.join("locks").join(format!("{key}.lock"));
+            let in_use = File::options()
+                .write(true)
+                .open(&lock)
+                .ok()
+                .is_some_and(|f| matches!(f.try_lock(), Err(fs::TryLockError::WouldBlock)));
+            if !in_use {
+                out.push(path);
+            }
+        }
+        out.sort();
+        Ok(out)
+    }
+}
+
+fn sync_dir(dir: &Path) -> io::Result<()> {
+    // Durable directory entries: fsync the directory (a no-op where the platform refuses).
+    match File::open(dir) {
+        Ok(f) => {
+            let _ = f.sync_all();
+            Ok(())
+        }
+        Err(e) => Err(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commit_moves_a_complete_object_into_place_and_keeps_the_first() {
+        let root = std::env::temp_dir().join(format!("edem-store-{}", std::process::id()));
+        let store = Store::new(&root);
+        let key = "ab12cd";
+        assert!(!store.has(key));
+        let t = store.temp_dir(key).unwrap();
+        fs::write(t.join("manifest.json"), "{}").unwrap();
+        let dir = store.commit(&t, key).unwrap();
+        assert!(store.has(key) && !t.exists());
+        let t2 = store.temp_dir(key).unwrap();
+        fs::write(t2.join("manifest.json"), "{\"second\":1}").unwrap();
+        assert_eq!(store.commit(&t2, key).unwrap(), dir);
+        assert_eq!(fs::read_to_string(dir.join("manifest.json")).unwrap(), "{}");
+        assert_eq!(store.object_keys().unwrap(), vec![key.to_string()]);
+        fs::remove_dir_all(&root).unwrap();
+    }
+}

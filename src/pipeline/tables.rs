@@ -1,0 +1,202 @@
+//! Tables and their Parquet files. Files are written deterministically (fixed writer settings,
+//! fixed `created_by`, metadata in a fixed order), so the same table gives the same bytes, and
+//! pandas, polars and DuckDB read them as they are.
+
+use std::fs::File;
+use std::io::{self, Write};
+use std::path::Path;
+use std::sync::Arc;
+
+use arrow_array::{
+    ArrayRef, Float64Array, Int64Array, RecordBatch, RecordBatchReader, StringArray,
+};
+use arrow_schema::{DataType, Field, Schema};
+use parquet::arrow::ArrowWriter;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::basic::{Compression, ZstdLevel};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+use sha2::{Digest, Sha256};
+
+/// A named table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// The name (`elements`, `summary`, ...), also the file's stem.
+    pub name: String,
+    /// Its rows.
+    pub batch: RecordBatch,
+}
+
+impl Table {
+    /// A table from a batch.
+    pub fn new(name: &str, batch: RecordBatch) -> Table {
+        Table {
+            name: name.to_string(),
+            batch,
+        }
+    }
+}
+
+/// One value of a summary row.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Figure {
+    /// A number.
+    Number(f64),
+    /// A count.
+    Count(i64),
+    /// A word.
+    Text(String),
+}
+
+/// A one-row `summary` table with one column per figure, in the given order.
+pub fn summary(figures: &[(&str, Figure)]) -> Table {
+    let mut fields = Vec::new();
+    let mut columns: Vec<ArrayRef> = Vec::new();
+    for (name, figure) in figures {
+        let (data_type, column): (DataType, ArrayRef) = match figure {
+            Figure::Number(v) => (DataType::Float64, Arc::new(Float64Array::from(vec![*v]))),
+            Figure::Count(v) => (DataType::Int64, Arc::new(Int64Array::from(vec![*v]))),
+            Figure::Text(v) => (
+                DataType::Utf8,
+                Arc::new(StringArray::from(vec![v.as_str()])),
+            ),
+        };
+        fields.push(Field::new(*name, data_type, false));
+        columns.push(column);
+    }
+    let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), columns)
+        .expect("a summary row has one value per column");
+    Table::new("summary", batch)
+}
+
+/// Writes `table` to `path` as Parquet (zstd level 3) with `metadata` as key-value metadata,
+/// and returns the sha256 of the file's bytes (hex).
+pub fn write_parquet(
+    path: &Path,
+    table: &Table,
+    metadata: &[(&str, String)],
+) -> io::Result<String> {
+    let key_value = metadata
+        .iter()
+        .map(|(k, v)| KeyValue::new(k.to_string(), v.clone()))
+        .collect();
+    let properties = WriterProperties::builder()
+        .set_compression(Compression::ZSTD(
+            ZstdLevel::try_new(3).map_err(io::Error::other)?,
+        ))
+        .set_created_by(format!("edem-pipe {}", env!("CARGO_PKG_VERSION")))
+        .set_key_value_metadata(Some(key_value))
+        .build();
+    let mut bytes = Vec::new();
+    {
+        let mut writer = ArrowWriter::try_new(&mut bytes, table.batch.schema(), Some(properties))
+            .map_err(io::Error::other)?;
+        writer.write(&table.batch).map_err(io::Error::other)?;
+        writer.close().map_err(io::Error::other)?;
+    }
+    let mut file = File::create(path)?;
+    file.write_all(&bytes)?;
+    file.sync_all()?;
+    Ok(hex(&Sha256::digest(&bytes)))
+}
+
+/// Reads a Parquet file into one batch.
+pub fn read_parquet(path: &Path) -> io::Result<RecordBatch> {
+    let file = File::open(path)?;
+    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(|e| {
+            io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!("{}: {e}", path.display()),
+            )
+        })?
+        .build()
+        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))?;
+    let schema = reader.schema();
+    let batches: Vec<RecordBatch> = reader
+        .collect::<Result<_, _>>()
+        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))?;
+    arrow_select_concat(schema, &batches)
+}
+
+fn arrow_select_concat(schema: Arc<Schema>, batches: &[RecordBatch]) -> io::Result<RecordBatch> {
+    match batches {
+        [] => Ok(RecordBatch::new_empty(schema)),
+        [one] => Ok(one.clone()),
+        many => {
+            // Column by column: concatenate through the arrays' own builders.
+            let columns = (0..schema.fields().len())
+                .map(|c| {
+                    let parts: Vec<&dyn arrow_array::Array> =
+                        many.iter().map(|b| b.column(c).as_ref()).collect();
+                    concat(&parts)
+                })
+                .collect::<io::Result<Vec<_>>>()?;
+            RecordBatch::try_new(schema, columns).map_err(io::Error::other)
+        }
+    }
+}
+
+fn concat(parts: &[&dyn arrow_array::Array]) -> io::Result<ArrayRef> {
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::{Float64Type, Int64Type, UInt32Type, UInt64Type};
+    let first = parts.first().ok_or_else(|| io::Error::other("no parts"))?;
+    Ok(match first.data_type() {
+        DataType::Float64 => Arc::new(Float64Array::from_iter(
+            parts
+                .iter()
+                .flat_map(|p| p.as_primitive::<Float64Type>().iter()),
+        )),
+        DataType::Int64 => Arc::new(Int64Array::from_iter(
+            parts
+                .iter()
+                .flat_map(|p| p.as_primitive::<Int64Type>().iter()),
+        )),
+        DataType::UInt32 => Arc::new(arrow_array::UInt32Array::from_iter(
+            parts
+                .iter()
+                .flat_map(|p| p.as_primitive::<UInt32Type>().iter()),
+        )),
+        DataType::UInt64 => Arc::new(arrow_array::UInt64Array::from_iter(
+            parts
+                .iter()
+                .flat_map(|p| p.as_primitive::<UInt64Type>().iter()),
+        )),
+        DataType::Utf8 => Arc::new(StringArray::from_iter(
+            parts.iter().flat_map(|p| p.as_string::<i32>().iter()),
+        )),
+        other => {
+            return Err(io::Error::other(format!(
+                "cannot concatenate {other} columns"
+            )));
+        }
+    })
+}
+
+/// Lower-case hex of bytes.
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parquet_round_trip_keeps_schema_and_bytes_are_deterministic() {
+        let dir = std::env::temp_dir().join(format!("edem-tables-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let t = summary(&[
+            ("elements", Figure::Count(1500)),
+            ("vr_over_vp", Figure::Number(0.9)),
+            ("case", Figure::Text("standard".into())),
+        ]);
+        let a = write_parquet(&dir.join("a.parquet"), &t, &[("stage", "x".into())]).unwrap();
+        let b = write_parquet(&dir.join("b.parquet"), &t, &[("stage", "x".into())]).unwrap();
+        assert_eq!(a, b, "same table, same bytes");
+        let back = read_parquet(&dir.join("a.parquet")).unwrap();
+        assert_eq!(back.schema(), t.batch.schema());
+        assert_eq!(back, t.batch);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,140 @@
+//! `lattice`: the paper's section-6 geometry, rows x columns of equal discs on a square
+//! lattice, with support rows and end columns marked (paper 6.1).
+
+use serde::{Deserialize, Serialize};
+
+use super::{
+    CheckParams, MaterialField, ParamError, StageError, StageInput, StageKind, StageOutput, count,
+    parse_params, positive, resolved,
+};
+use crate::kernel::{LatticeSupports, square_lattice};
+use crate::pipeline::element_table;
+use crate::pipeline::state_tables::divisions_table;
+use crate::pipeline::tables::{Figure, summary};
+
+/// Parameters of a `lattice` stage.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeParams {
+    /// The material (a pipeline material's name, or inline).
+    pub material: MaterialField,
+    /// Rows (the paper: 5).
+    pub rows: usize,
+    /// Columns (the paper: 300).
+    pub columns: usize,
+    /// Disc radius, m (the paper: 2.5).
+    pub radius: f64,
+    /// Centre spacing, m (default: 2 x radius, touching neighbours).
+    #[serde(default)]
+    pub spacing: Option<f64>,
+    /// The bottom row is a support (default: true).
+    #[serde(default = "yes")]
+    pub support_bottom: bool,
+    /// The top row is a support (default: true).
+    #[serde(default = "yes")]
+    pub support_top: bool,
+    /// The end columns are supports (default: true).
+    #[serde(default = "yes")]
+    pub support_end_columns: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Most elements a lattice stage makes: beyond this a typo, not a model.
+pub const MAX_ELEMENTS: usize = 20_000_000;
+
+impl CheckParams for LatticeParams {
+    fn check(&self) -> Result<(), ParamError> {
+        count("rows", self.rows, MAX_ELEMENTS)?;
+        count("columns", self.columns, MAX_ELEMENTS)?;
+        if self.rows.saturating_mul(self.columns) > MAX_ELEMENTS {
+            return Err(ParamError::new(
+                "columns",
+                format!(
+                    "rows x columns = {} is more than {MAX_ELEMENTS} elements",
+                    self.rows as u128 * self.columns as u128
+                ),
+            ));
+        }
+        positive("radius", self.radius)?;
+        if let Some(s) = self.spacing {
+            positive("spacing", s)?;
+        }
+        Ok(())
+    }
+}
+
+/// The `lattice` kind.
+pub const KIND: StageKind = StageKind {
+    name: "lattice",
+    version: 1,
+    uses_seed: false,
+    reads: &[],
+    writes: &["elements", "divisions", "summary"],
+    fields: &[
+        "material",
+        "rows",
+        "columns",
+        "radius",
+        "spacing",
+        "support_bottom",
+        "support_top",
+        "support_end_columns",
+    ],
+    parse: parse_params::<LatticeParams>,
+    run,
+};
+
+fn run(input: &StageInput) -> Result<StageOutput, StageError> {
+    let p: LatticeParams = resolved(input)?;
+    let material = p.material.material()?;
+    let spacing = p.spacing.unwrap_or(2.0 * p.radius);
+    let supports = LatticeSupports {
+        bottom_row: p.support_bottom,
+        top_row: p.support_top,
+        end_columns: p.support_end_columns,
+    };
+    let lattice = square_lattice(p.rows, p.columns, p.radius, spacing, supports, 0, &material);
+    let n = lattice.elements.len();
+    let mut groups = vec!["inner"; n];
+    for (name, members) in [
+        ("bottom", &lattice.bottom),
+        ("top", &lattice.top),
+        ("left", &lattice.left),
+        ("right", &lattice.right),
+    ] {
+        for &m in members {
+            groups[m as usize] = name;
+        }
+    }
+    let supports = lattice
+        .elements
+        .motion
+        .iter()
+        .filter(|m| m.is_support())
+        .count();
+    let table = element_table::to_table(&lattice.elements, &groups);
+    let summary = summary(&[
+        ("elements", Figure::Count(n as i64)),
+        ("inner_elements", Figure::Count((n - supports) as i64)),
+        ("support_elements", Figure::Count(supports as i64)),
+        (
+            "width_m",
+            Figure::Number((p.columns - 1) as f64 * spacing + 2.0 * p.radius),
+        ),
+        (
+            "height_m",
+            Figure::Number((p.rows - 1) as f64 * spacing + 2.0 * p.radius),
+        ),
+        (
+            "element_mass_kg",
+            Figure::Number(material.disc_mass(p.radius)),
+        ),
+    ]);
+    Ok(StageOutput {
+        tables: vec![table, divisions_table(&[material]), summary],
+        key_figure: format!("{n} elements ({} inner, {supports} support)", n - supports),
+    })
+}

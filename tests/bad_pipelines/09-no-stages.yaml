@@ -1,0 +1,4 @@
+pipeline: bad
+seed: 1
+materials:
+  rock: {preset: paper-table-6-1}

@@ -1,0 +1,11 @@
+pipeline: bad
+seed: 1
+materials:
+  rock: {preset: paper-table-6-1}
+stages:
+  fault:
+    kind: lattice
+    material: rock
+    rows: five
+    columns: 3
+    radius: 2.5

@@ -1,0 +1,9 @@
+pipeline: bad
+seed: 1
+materials:
+  rock: {preset: paper-table-6-1}
+stages:
+  fault: {kind: lattice, material: rock, rows: 5, columns: 3, radius: 2.5}
+  bonds:
+    kind: bond
+    needs: [falt]

@@ -1,0 +1,6 @@
+pipeline: bad
+seed: 1
+defaults:
+  integrator: verlett
+stages:
+  fault: {kind: lattice, material: {preset: paper-table-6-1}, rows: 5, columns: 3, radius: 2.5}

@@ -1,0 +1,7 @@
+pipeline: bad
+seed: 1
+materials:
+  rock: {preset: paper-table-6-1}
+stages:
+  bonds:
+    kind: bond

@@ -1,0 +1,6 @@
+pipeline: bad
+seed: 1
+materials:
+  rock: {preset: paper-table-6-1}
+stages:
+  crust: {kind: packing, material: rock, loose_fraction: 0.95}

@@ -1,0 +1,2 @@
+- pipeline: bad
+- seed: 1

@@ -1,0 +1,241 @@
+//! Incremental reruns: only what an edit affects runs again, and the tool says why.
+
+mod support;
+
+use support::{DEMO, Project};
+
+#[test]
+fn first_run_runs_everything_and_the_second_takes_everything_from_the_cache() {
+    let p = Project::new("first");
+    p.write("pipelines/demo.yaml", DEMO);
+    let first = p.ok(&["run", "pipelines/demo.yaml"]);
+    for stage in ["fault", "crust", "bonds"] {
+        assert_eq!(first.status(stage), "ran", "{}", first.describe());
+    }
+    assert!(first.stdout.contains("(new)"));
+    assert_eq!(p.objects().len(), 3);
+    let second = p.ok(&["run", "pipelines/demo.yaml"]);
+    for stage in ["fault", "crust", "bonds"] {
+        assert_eq!(second.status(stage), "cached", "{}", second.describe());
+    }
+    assert!(
+        p.dir
+            .join("results/demo/bonds/pore_springs.parquet")
+            .is_file()
+    );
+}
+
+#[test]
+fn editing_a_leaf_reruns_only_it_and_says_why() {
+    let p = Project::new("leaf");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    p.write(
+        "pipelines/demo.yaml",
+        &DEMO.replace("alpha: 1.1", "alpha: 1.05"),
+    );
+    let r = p.ok(&["run", "pipelines/demo.yaml"]);
+    assert_eq!(r.status("bonds"), "ran");
+    assert_eq!(r.status("fault"), "cached");
+    assert_eq!(r.status("crust"), "cached");
+    assert!(
+        r.stdout.contains("params.alpha 1.1 -> 1.05"),
+        "{}",
+        r.describe()
+    );
+}
+
+#[test]
+fn editing_upstream_reruns_it_and_its_descendants_not_its_siblings() {
+    let p = Project::new("upstream");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    p.write(
+        "pipelines/demo.yaml",
+        &DEMO.replace("columns: 40", "columns: 41"),
+    );
+    let r = p.ok(&["run", "pipelines/demo.yaml"]);
+    assert_eq!(r.status("fault"), "ran");
+    assert_eq!(r.status("bonds"), "ran");
+    assert_eq!(r.status("crust"), "cached");
+    assert!(
+        r.stdout.contains("params.columns 40 -> 41"),
+        "{}",
+        r.describe()
+    );
+    assert!(
+        r.stdout.contains("upstream fault changed"),
+        "{}",
+        r.describe()
+    );
+}
+
+#[test]
+fn editing_a_shared_material_reruns_the_stages_that_use_it() {
+    let p = Project::new("material");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    let edited = DEMO.replace(
+        "    preset: paper-table-6-1\n",
+        "    preset: paper-table-6-1\n    mu: 0.6\n",
+    );
+    p.write("pipelines/demo.yaml", &edited);
+    let r = p.ok(&["run", "pipelines/demo.yaml"]);
+    for stage in ["fault", "crust", "bonds"] {
+        assert_eq!(r.status(stage), "ran", "{}", r.describe());
+    }
+    assert!(
+        r.stdout.contains("params.material.friction 2.0 -> 0.6"),
+        "{}",
+        r.describe()
+    );
+}
+
+#[test]
+fn reformatting_reordering_and_comments_rerun_nothing() {
+    let p = Project::new("format");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    let reformatted = "\
+# the same pipeline, written differently
+seed: 7            # keys in another order
+pipeline: demo
+stages:
+  bonds: {kind: bond, needs: fault, alpha: 1.10}
+  crust:
+    height: 50.0
+    width: 100
+    count: 300
+    material: rock
+    kind: packing
+  fault:
+    radius: 2.50
+    columns: 40
+    rows: 5
+    material: rock   # a comment
+    kind: lattice
+materials:
+  rock: {preset: paper-table-6-1}
+";
+    p.write("pipelines/demo.yaml", reformatted);
+    let r = p.ok(&["run", "pipelines/demo.yaml"]);
+    for stage in ["fault", "crust", "bonds"] {
+        assert_eq!(r.status(stage), "cached", "{}", r.describe());
+    }
+}
+
+#[test]
+fn reverting_an_edit_brings_the_earlier_result_back_from_the_cache() {
+    let p = Project::new("revert");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    p.write("pipelines/demo.yaml", &DEMO.replace("rows: 5", "rows: 6"));
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    p.write("pipelines/demo.yaml", DEMO);
+    let r = p.ok(&["run", "pipelines/demo.yaml"]);
+    for stage in ["fault", "crust", "bonds"] {
+        assert_eq!(r.status(stage), "cached", "{}", r.describe());
+    }
+    assert_eq!(p.objects().len(), 5, "two stages had a second version");
+}
+
+#[test]
+fn an_upstream_rerun_with_identical_outputs_reruns_nothing_downstream() {
+    let p = Project::new("identical");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    let r = p.ok(&["run", "pipelines/demo.yaml", "--force", "fault"]);
+    assert_eq!(r.status("fault"), "ran");
+    assert!(r.stdout.contains("forced"));
+    assert_eq!(
+        r.status("bonds"),
+        "cached",
+        "same tables, same downstream key: {}",
+        r.describe()
+    );
+}
+
+#[test]
+fn two_pipelines_with_an_identical_stage_share_one_object() {
+    let p = Project::new("share");
+    p.write("pipelines/demo.yaml", DEMO);
+    let other = DEMO
+        .replace("pipeline: demo", "pipeline: other")
+        .replace("count: 300", "count: 301");
+    p.write("pipelines/other.yaml", &other);
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    let r = p.ok(&["run", "pipelines/other.yaml"]);
+    assert_eq!(
+        r.status("fault"),
+        "cached",
+        "the fault stage is the same object: {}",
+        r.describe()
+    );
+    assert_eq!(r.status("bonds"), "cached");
+    assert_eq!(r.status("crust"), "ran");
+    assert_eq!(p.objects().len(), 4);
+}
+
+#[test]
+fn only_runs_the_stage_and_what_it_needs_and_status_runs_nothing() {
+    let p = Project::new("only");
+    p.write("pipelines/demo.yaml", DEMO);
+    let s = p.ok(&["status", "pipelines/demo.yaml"]);
+    assert_eq!(s.status("fault"), "would run");
+    assert!(p.objects().is_empty(), "status writes nothing");
+    let r = p.ok(&["run", "pipelines/demo.yaml", "--only", "bonds"]);
+    assert_eq!(r.status("fault"), "ran");
+    assert_eq!(r.status("bonds"), "ran");
+    assert!(!r.stdout.contains("crust"), "{}", r.describe());
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bytes_and_another_seed_another_packing() {
+    let p = Project::new("seed");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&[
+        "run",
+        "pipelines/demo.yaml",
+        "--cache",
+        "c1",
+        "--threads",
+        "1",
+    ]);
+    p.ok(&[
+        "run",
+        "pipelines/demo.yaml",
+        "--cache",
+        "c2",
+        "--threads",
+        "2",
+    ]);
+    let hash = |cache: &str| {
+        let dir = p.dir.join(cache).join("objects");
+        let mut all = Vec::new();
+        for prefix in std::fs::read_dir(dir).unwrap().flatten() {
+            for o in std::fs::read_dir(prefix.path()).unwrap().flatten() {
+                for f in std::fs::read_dir(o.path()).unwrap().flatten() {
+                    if f.path().extension().is_some_and(|x| x == "parquet") {
+                        all.push((
+                            o.file_name(),
+                            f.file_name(),
+                            std::fs::read(f.path()).unwrap(),
+                        ));
+                    }
+                }
+            }
+        }
+        all.sort();
+        all
+    };
+    assert_eq!(
+        hash("c1"),
+        hash("c2"),
+        "same keys, same bytes, whatever the thread count"
+    );
+    p.write("pipelines/demo.yaml", &DEMO.replace("seed: 7", "seed: 8"));
+    let r = p.ok(&["run", "pipelines/demo.yaml", "--cache", "c1"]);
+    assert_eq!(r.status("crust"), "ran", "the packing draws random numbers");
+    assert!(r.stdout.contains("seed changed"), "{}", r.describe());
+    assert_eq!(r.status("fault"), "cached", "the lattice does not");
+}
