@@ -22,5 +22,7 @@ pub use integrators::Integrator;
 pub use lattice::{Lattice, LatticeSupports, square_lattice};
 pub use material::{ContactConstants, Material, Strength, WaveSpeedMaterial};
 pub use pore_springs::{BreakCause, BreakEvent, PoreSpringSet, PoreState};
-pub use simulation::{KernelError, STANDARD_GRAVITY, SceneConfig, Simulation, StepReport};
+pub use simulation::{
+    KernelError, STANDARD_GRAVITY, SceneConfig, Simulation, Snapshot, StepReport,
+};
 pub use timestep::StabilityBound;

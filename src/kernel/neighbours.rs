@@ -188,6 +188,24 @@ impl Neighbours {
         self.bonded[a..b].binary_search(&j).is_ok()
     }
 
+    /// Restores a saved contact list and the positions of its build, exactly as they were (no
+    /// search), so that a continued simulation is bit-identical to one that never stopped.
+    pub fn restore(
+        &mut self,
+        contacts: ContactList,
+        x_ref: Vec<f64>,
+        z_ref: Vec<f64>,
+        pores: &PoreSpringSet,
+        builds: u64,
+    ) {
+        let n = x_ref.len();
+        self.contacts = contacts;
+        self.build_gather(n, pores);
+        self.x_ref = x_ref;
+        self.z_ref = z_ref;
+        self.builds = builds;
+    }
+
     /// Rebuilds the contact list (keeping the shear history of pairs still listed) and the
     /// gather list.
     pub fn rebuild(&mut self, elements: &ElementSet, pores: &PoreSpringSet) {

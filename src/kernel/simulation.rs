@@ -10,7 +10,7 @@ use super::element_pass::{ElementInputs, element_pass};
 use super::elements::ElementSet;
 use super::integrators::Integrator;
 use super::material::{ContactConstants, Material};
-use super::neighbours::Neighbours;
+use super::neighbours::{ContactList, Neighbours};
 use super::pair_pass::{
     BondRest, Kinematics, PairInputs, bond_pass, contact_pass, dispatch, pack_bonds,
     pack_kinematics,
@@ -75,6 +75,29 @@ impl std::fmt::Display for KernelError {
 }
 
 impl std::error::Error for KernelError {}
+
+/// Everything needed to continue a simulation exactly where it was.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    /// The elements.
+    pub elements: ElementSet,
+    /// The pore springs.
+    pub pore_springs: PoreSpringSet,
+    /// The divisions' materials.
+    pub materials: Vec<Material>,
+    /// The contact list with its tangential history.
+    pub contacts: ContactList,
+    /// Element positions at the last neighbour build, m.
+    pub list_x: Vec<f64>,
+    /// Element positions at the last neighbour build, m.
+    pub list_z: Vec<f64>,
+    /// Steps taken.
+    pub step: u64,
+    /// Neighbour builds so far.
+    pub builds: u64,
+    /// Whether the next step starts with a neighbour build.
+    pub needs_rebuild: bool,
+}
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -189,6 +212,64 @@ impl Simulation {
         {
             return Err(KernelError::UnstableTimeStep(message));
         }
+        Ok(sim)
+    }
+
+    /// The state to continue from (see [`Simulation::resume`]).
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            elements: self.elements.clone(),
+            pore_springs: self.pore_springs.clone(),
+            materials: self.materials.clone(),
+            contacts: self.neighbours.contacts.clone(),
+            list_x: self.neighbours.x_ref.clone(),
+            list_z: self.neighbours.z_ref.clone(),
+            step: self.step,
+            builds: self.neighbours.builds,
+            needs_rebuild: self.needs_rebuild,
+        }
+    }
+
+    /// Continues from a snapshot with `config`: with the configuration it was taken under, the
+    /// continued run is bit-identical to one that never stopped.
+    pub fn resume(snapshot: Snapshot, config: SceneConfig) -> Result<Simulation, KernelError> {
+        let n = snapshot.elements.len();
+        let c = &snapshot.contacts;
+        if snapshot.list_x.len() != n || snapshot.list_z.len() != n {
+            return Err(KernelError::Invalid(
+                "the neighbour reference has the wrong length".into(),
+            ));
+        }
+        if c.i.len() != c.j.len() || c.i.len() != c.shear_force.len() {
+            return Err(KernelError::Invalid(
+                "contact columns differ in length".into(),
+            ));
+        }
+        if c.i
+            .iter()
+            .zip(&c.j)
+            .any(|(&i, &j)| i >= j || j as usize >= n)
+        {
+            return Err(KernelError::Invalid(
+                "a contact names a missing element".into(),
+            ));
+        }
+        let mut sim = Simulation::new(
+            snapshot.elements,
+            snapshot.pore_springs,
+            snapshot.materials,
+            config,
+        )?;
+        sim.neighbours.restore(
+            snapshot.contacts,
+            snapshot.list_x,
+            snapshot.list_z,
+            &sim.pore_springs,
+            snapshot.builds,
+        );
+        sim.step = snapshot.step;
+        sim.time = snapshot.step as f64 * config.dt;
+        sim.needs_rebuild = snapshot.needs_rebuild;
         Ok(sim)
     }
 

@@ -371,6 +371,9 @@ fn make_object(
             load_tables(&d.dir).map_err(|e| e.to_string())?,
         ));
     }
+    // The stage's object is made in a temporary directory from the start: a run killed at any
+    // point leaves at most a leftover there (removed by `gc`), never a partial object.
+    let temp = store.temp_dir(key).map_err(|e| e.to_string())?;
     let started = SystemTime::now();
     let clock = Instant::now();
     let cpu_before = cpu_seconds();
@@ -382,10 +385,15 @@ fn make_object(
             .map(|(n, t)| (n.as_str(), t.as_slice()))
             .collect(),
     };
-    let output = pool.install(|| (stage.kind.run)(&input)).map_err(|e| e.0)?;
+    let output = match pool.install(|| (stage.kind.run)(&input)) {
+        Ok(o) => o,
+        Err(e) => {
+            let _ = fs::remove_dir_all(&temp);
+            return Err(e.0);
+        }
+    };
     let wall = clock.elapsed().as_secs_f64();
     let cpu = cpu_seconds().zip(cpu_before).map(|(a, b)| a - b);
-    let temp = store.temp_dir(key).map_err(|e| e.to_string())?;
     let result = write_object(
         &temp,
         pipeline,

@@ -11,7 +11,7 @@ use arrow_schema::{DataType, Field, Schema};
 
 use super::tables::Table;
 use crate::kernel::neighbours::ContactList;
-use crate::kernel::{BreakCause, Material, PoreSpringSet, PoreState};
+use crate::kernel::{BreakCause, Material, PoreSpringSet, PoreState, Snapshot};
 
 const MATERIAL_FIELDS: [&str; 13] = [
     "density",
@@ -278,4 +278,88 @@ mod tests {
         };
         assert_eq!(contacts_from(&contacts_table(&c).batch).unwrap(), c);
     }
+}
+
+/// The `clock` table: one row with the step count, the neighbour builds and whether the next
+/// step rebuilds; and the `neighbour_reference` table: each element's position at the last
+/// build. With elements, divisions, pore_springs and contacts they make a [`Snapshot`].
+pub fn snapshot_tables(s: &Snapshot, groups: &[&str]) -> Vec<Table> {
+    let clock = Schema::new(vec![
+        Field::new("step", DataType::UInt64, false),
+        Field::new("builds", DataType::UInt64, false),
+        Field::new("needs_rebuild", DataType::Boolean, false),
+    ]);
+    let clock = RecordBatch::try_new(
+        Arc::new(clock),
+        vec![
+            Arc::new(UInt64Array::from(vec![s.step])),
+            Arc::new(UInt64Array::from(vec![s.builds])),
+            Arc::new(arrow_array::BooleanArray::from(vec![s.needs_rebuild])),
+        ],
+    )
+    .expect("schema");
+    let reference = Schema::new(vec![
+        Field::new("list_x", DataType::Float64, false),
+        Field::new("list_z", DataType::Float64, false),
+    ]);
+    let reference = RecordBatch::try_new(
+        Arc::new(reference),
+        vec![
+            Arc::new(Float64Array::from(s.list_x.clone())),
+            Arc::new(Float64Array::from(s.list_z.clone())),
+        ],
+    )
+    .expect("schema");
+    vec![
+        super::element_table::to_table(&s.elements, groups),
+        divisions_table(&s.materials),
+        pore_springs_table(&s.pore_springs),
+        contacts_table(&s.contacts),
+        Table::new("clock", clock),
+        Table::new("neighbour_reference", reference),
+    ]
+}
+
+/// A snapshot back from its tables (found by name), and the elements' groups.
+pub fn snapshot_from(tables: &[Table]) -> Result<(Snapshot, Vec<String>), String> {
+    let find = |name: &str| {
+        tables
+            .iter()
+            .find(|t| t.name == name)
+            .map(|t| &t.batch)
+            .ok_or_else(|| format!("no '{name}' table"))
+    };
+    let (elements, groups) = super::element_table::from_batch(find("elements")?)?;
+    let clock = find("clock")?;
+    let reference = find("neighbour_reference")?;
+    let u64_at = |name: &str| -> Result<u64, String> {
+        let c = clock
+            .column_by_name(name)
+            .ok_or_else(|| format!("clock: no '{name}'"))?;
+        if c.data_type() != &DataType::UInt64 || c.is_empty() {
+            return Err(format!("clock: '{name}' must be one UInt64"));
+        }
+        Ok(c.as_primitive::<UInt64Type>().value(0))
+    };
+    let needs = clock
+        .column_by_name("needs_rebuild")
+        .ok_or("clock: no 'needs_rebuild'")?;
+    let needs_rebuild = needs
+        .as_boolean_opt()
+        .ok_or("clock: 'needs_rebuild' must be Boolean")?
+        .value(0);
+    Ok((
+        Snapshot {
+            elements,
+            pore_springs: pore_springs_from(find("pore_springs")?)?,
+            materials: materials_from(find("divisions")?)?,
+            contacts: contacts_from(find("contacts")?)?,
+            list_x: floats(reference, "list_x")?,
+            list_z: floats(reference, "list_z")?,
+            step: u64_at("step")?,
+            builds: u64_at("builds")?,
+            needs_rebuild,
+        },
+        groups,
+    ))
 }
