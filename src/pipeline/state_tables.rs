@@ -252,34 +252,6 @@ pub fn contacts_from(batch: &RecordBatch) -> Result<ContactList, String> {
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::kernel::{ElementSet, Motion};
-
-    #[test]
-    fn divisions_pore_springs_and_contacts_round_trip() {
-        let m = Material::paper_table_6_1();
-        assert_eq!(
-            materials_from(&divisions_table(&[m]).batch).unwrap(),
-            vec![m]
-        );
-        let mut e = ElementSet::default();
-        e.push(0.0, 0.0, 1.0, 0, &m, Motion::Free);
-        e.push(2.0, 0.0, 1.0, 0, &m, Motion::Free);
-        let mut p = PoreSpringSet::bond(&e, &[m]);
-        p.crack(0, BreakCause::Shear, 7);
-        p.cracked_shear_force[0] = -3.5;
-        assert_eq!(pore_springs_from(&pore_springs_table(&p).batch).unwrap(), p);
-        let c = ContactList {
-            i: vec![0],
-            j: vec![1],
-            shear_force: vec![1.25],
-        };
-        assert_eq!(contacts_from(&contacts_table(&c).batch).unwrap(), c);
-    }
-}
-
 /// The `clock` table: one row with the step count, the neighbour builds and whether the next
 /// step rebuilds; and the `neighbour_reference` table: each element's position at the last
 /// build. With elements, divisions, pore_springs and contacts they make a [`Snapshot`].
@@ -362,4 +334,32 @@ pub fn snapshot_from(tables: &[Table]) -> Result<(Snapshot, Vec<String>), String
         },
         groups,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::{ElementSet, Motion};
+
+    #[test]
+    fn divisions_pore_springs_and_contacts_round_trip() {
+        let m = Material::paper_table_6_1();
+        assert_eq!(
+            materials_from(&divisions_table(&[m]).batch).unwrap(),
+            vec![m]
+        );
+        let mut e = ElementSet::default();
+        e.push(0.0, 0.0, 1.0, 0, &m, Motion::Free);
+        e.push(2.0, 0.0, 1.0, 0, &m, Motion::Free);
+        let mut p = PoreSpringSet::bond(&e, &[m]);
+        p.crack(0, BreakCause::Shear, 7);
+        p.cracked_shear_force[0] = -3.5;
+        assert_eq!(pore_springs_from(&pore_springs_table(&p).batch).unwrap(), p);
+        let c = ContactList {
+            i: vec![0],
+            j: vec![1],
+            shear_force: vec![1.25],
+        };
+        assert_eq!(contacts_from(&contacts_table(&c).batch).unwrap(), c);
+    }
 }
