@@ -26,7 +26,7 @@ fn a_run_killed_mid_stage_leaves_no_partial_object_and_the_next_run_completes() 
         .unwrap();
     let started = Instant::now();
     // Wait until the big stage is being made (its temporary directory exists), then kill.
-    while p.temps().is_empty() || p.objects().len() < 1 {
+    while p.temps().is_empty() || p.objects().is_empty() {
         assert!(
             started.elapsed() < Duration::from_secs(30),
             "the stage never started"
