@@ -34,6 +34,7 @@ pub fn gc(pipelines: &[PathBuf], cache: Option<&Path>, dry_run: bool) -> Exit {
             &loaded.store,
             &options,
             &|_| {},
+            &|_, _, _| {},
         ) {
             Ok(reports) => keep.extend(
                 reports

@@ -54,8 +54,16 @@ pub fn run(args: &RunArgs) -> Exit {
             eprintln!("{line}");
         }
     };
-    let reports = match executor::run(&loaded.pipeline, &loaded.dag, &loaded.store, &options, &log)
-    {
+    let progress = super::progress::Progress::new(args.quiet || args.dry_run);
+    let advance = |stage: &str, done: u64, total: u64| progress.advance(stage, done, total);
+    let reports = match executor::run(
+        &loaded.pipeline,
+        &loaded.dag,
+        &loaded.store,
+        &options,
+        &log,
+        &advance,
+    ) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");

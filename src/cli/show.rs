@@ -37,6 +37,7 @@ pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Exit {
         &loaded.store,
         &options,
         &|_| {},
+        &|_, _, _| {},
     ) {
         Ok(r) => r,
         Err(e) => {

@@ -104,13 +104,18 @@ struct Done {
     dir: PathBuf,
 }
 
-/// Runs (or, with `dry_run`, plans) a pipeline. `log` receives one line per event.
+/// Receives (stage, done, total) as long stages advance.
+pub type ProgressFn<'a> = &'a (dyn Fn(&str, u64, u64) + Sync);
+
+/// Runs (or, with `dry_run`, plans) a pipeline. `log` receives one line per event, `progress`
+/// the progress of long stages.
 pub fn run(
     pipeline: &Pipeline,
     dag: &Dag,
     store: &Store,
     options: &RunOptions,
     log: &(dyn Fn(&str) + Sync),
+    progress: ProgressFn,
 ) -> Result<Vec<StageReport>, RunError> {
     let selected = selection(pipeline, dag, &options.only);
     let last = store.last_run(&pipeline.name);
@@ -246,6 +251,7 @@ pub fn run(
                             pool,
                             options,
                             log,
+                            progress,
                         );
                         (s, key_record, key, reason, outcome)
                     })
@@ -338,6 +344,7 @@ fn make_object(
     pool: &rayon::ThreadPool,
     options: &RunOptions,
     log: &(dyn Fn(&str) + Sync),
+    progress: ProgressFn,
 ) -> Result<(Done, String, f64), String> {
     let stage = &pipeline.stages[s];
     let _lock = store
@@ -384,6 +391,7 @@ fn make_object(
             .iter()
             .map(|(n, t)| (n.as_str(), t.as_slice()))
             .collect(),
+        progress: &|done, total| progress(&stage.name, done, total),
     };
     let output = match pool.install(|| (stage.kind.run)(&input)) {
         Ok(o) => o,

@@ -86,6 +86,8 @@ pub struct StageInput<'a> {
     pub seed: u64,
     /// The upstream stages' tables, by stage name, in `needs` order.
     pub upstream: Vec<(&'a str, &'a [Table])>,
+    /// Reports progress of a long stage: (done, total) in the stage's own unit.
+    pub progress: &'a (dyn Fn(u64, u64) + Sync),
 }
 
 /// What a stage hands back.

@@ -233,7 +233,11 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let mut grid: Vec<Vec<usize>> = vec![Vec::new(); columns * rows];
     let mut placed: Vec<(f64, f64, f64)> = Vec::with_capacity(radii.len());
     const ATTEMPTS: usize = 20_000;
+    let total = order.len() as u64;
     for (n, &k) in order.iter().enumerate() {
+        if n % 8192 == 0 {
+            (input.progress)(n as u64, total);
+        }
         let r = radii[k];
         let mut done = false;
         for _ in 0..ATTEMPTS {
@@ -268,6 +272,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             )));
         }
     }
+    (input.progress)(total, total);
     let mut e = ElementSet::default();
     let mut groups: Vec<&str> = Vec::new();
     for &(x, z, r) in &placed {
