@@ -239,3 +239,82 @@ fn the_same_seed_gives_the_same_bytes_and_another_seed_another_packing() {
     assert!(r.stdout.contains("seed changed"), "{}", r.describe());
     assert_eq!(r.status("fault"), "cached", "the lattice does not");
 }
+
+#[test]
+fn moving_the_project_keeps_its_cache_valid() {
+    let p = Project::new("move-from");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    let moved = Project::new("move-to");
+    std::fs::remove_dir_all(&moved.dir).unwrap();
+    std::fs::rename(&p.dir, &moved.dir).unwrap();
+    let r = moved.ok(&["run", "pipelines/demo.yaml"]);
+    for stage in ["fault", "crust", "bonds"] {
+        assert_eq!(
+            r.status(stage),
+            "cached",
+            "no absolute path or mtime is in a key: {}",
+            r.describe()
+        );
+    }
+}
+
+#[test]
+fn the_cache_directory_comes_from_the_option_then_the_environment() {
+    let p = Project::new("env");
+    p.write("pipelines/demo.yaml", DEMO);
+    let out = p
+        .command(&["run", "pipelines/demo.yaml", "--quiet"])
+        .env("EDEM_PIPE_CACHE", p.dir.join("from-env"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(p.dir.join("from-env/objects").is_dir());
+    assert!(!p.cache().exists(), "the default cache was not used");
+    p.ok(&[
+        "run",
+        "pipelines/demo.yaml",
+        "--cache",
+        "from-option",
+        "--quiet",
+    ]);
+    assert!(p.dir.join("from-option/objects").is_dir());
+}
+
+#[test]
+fn independent_stages_run_together_with_jobs_and_give_the_same_objects() {
+    let p = Project::new("jobs");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&[
+        "run",
+        "pipelines/demo.yaml",
+        "--jobs",
+        "3",
+        "--cache",
+        "parallel",
+    ]);
+    p.ok(&[
+        "run",
+        "pipelines/demo.yaml",
+        "--jobs",
+        "1",
+        "--cache",
+        "serial",
+    ]);
+    let keys = |c: &str| {
+        let mut k: Vec<_> = std::fs::read_dir(p.dir.join(c).join("objects"))
+            .unwrap()
+            .flatten()
+            .flat_map(|d| {
+                std::fs::read_dir(d.path())
+                    .unwrap()
+                    .flatten()
+                    .map(|o| o.file_name())
+            })
+            .collect();
+        k.sort();
+        k
+    };
+    assert_eq!(keys("parallel"), keys("serial"));
+    assert_eq!(keys("serial").len(), 3);
+}

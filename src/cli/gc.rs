@@ -70,9 +70,12 @@ pub fn gc(pipelines: &[PathBuf], cache: Option<&Path>, dry_run: bool) -> Exit {
     };
     for key in keys.iter().filter(|k| !keep.contains(*k)) {
         let dir = store.object_dir(key);
-        if !dry_run && let Err(e) = fs::remove_dir_all(&dir) {
-            eprintln!("error: {}: {e}", dir.display());
-            return Exit::StageFailed;
+        if !dry_run {
+            if let Err(e) = fs::remove_dir_all(&dir) {
+                eprintln!("error: {}: {e}", dir.display());
+                return Exit::StageFailed;
+            }
+            let _ = fs::remove_file(store.root().join("locks").join(format!("{key}.lock")));
         }
         println!("{verb} object {key}");
         objects += 1;
