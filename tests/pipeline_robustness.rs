@@ -176,3 +176,31 @@ fn dag_and_show_describe_the_pipeline_and_a_cached_stage() {
         );
     }
 }
+
+#[test]
+fn a_failing_stage_exits_1_writes_no_object_and_skips_what_needs_it() {
+    let p = Project::new("fail");
+    // Random sequential addition jams near a covered fraction of 0.55: 0.85 cannot be placed.
+    let text = "pipeline: fail\nseed: 1\nmaterials:\n  rock: {preset: paper-table-6-1}\nstages:\n  crust: {kind: packing, material: rock, count: 400, width: 100, height: 50, area_fraction: 0.86, loose_fraction: 0.85}\n  bonds: {kind: bond, needs: crust}\n  fault: {kind: lattice, material: rock, rows: 3, columns: 4, radius: 2.5}\n";
+    p.write("pipelines/fail.yaml", text);
+    let r = p.run(&["run", "pipelines/fail.yaml"]);
+    assert_eq!(r.code, 1, "{}", r.describe());
+    assert_eq!(r.status("crust"), "FAILED");
+    assert!(
+        r.stdout.contains("could not place disc"),
+        "{}",
+        r.describe()
+    );
+    assert_eq!(r.status("bonds"), "skipped");
+    assert_eq!(r.status("fault"), "ran", "independent stages still run");
+    assert_eq!(
+        p.objects().len(),
+        1,
+        "only the lattice is cached:\n{}",
+        p.listing()
+    );
+    assert!(
+        p.temps().is_empty(),
+        "the failed stage removed its temporary directory"
+    );
+}

@@ -2,6 +2,7 @@
 
 pub mod dag;
 pub mod element_table;
+pub mod event_tables;
 pub mod executor;
 pub mod fingerprint;
 pub mod input_error;
