@@ -6,7 +6,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use super::{Exit, load};
-use crate::pipeline::executor::{self, RunOptions, Status};
+use crate::pipeline::executor::{self, Status};
 
 /// Collects garbage; with `dry_run` only says what it would remove.
 pub fn gc(pipelines: &[PathBuf], cache: Option<&Path>, dry_run: bool) -> Exit {
@@ -20,22 +20,7 @@ pub fn gc(pipelines: &[PathBuf], cache: Option<&Path>, dry_run: bool) -> Exit {
                 return Exit::BadInput;
             }
         };
-        let options = RunOptions {
-            only: vec![],
-            force: vec![],
-            dry_run: true,
-            jobs: 1,
-            threads: 1,
-            results: None,
-        };
-        match executor::run(
-            &loaded.pipeline,
-            &loaded.dag,
-            &loaded.store,
-            &options,
-            &|_| {},
-            &|_, _, _| {},
-        ) {
+        match executor::plan(&loaded.pipeline, &loaded.dag, &loaded.store, &[]) {
             Ok(reports) => keep.extend(
                 reports
                     .into_iter()

@@ -8,7 +8,7 @@ use arrow_array::types::{Float64Type, Int64Type};
 use arrow_schema::DataType;
 
 use super::{Exit, check_stage_names, load};
-use crate::pipeline::executor::{self, RunOptions, Status, load_tables, read_manifest};
+use crate::pipeline::executor::{self, Status, load_tables, read_manifest};
 
 /// Prints what the cache holds for a stage.
 pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Exit {
@@ -23,21 +23,11 @@ pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Exit {
         eprintln!("error: {e}");
         return Exit::BadInput;
     }
-    let options = RunOptions {
-        only: vec![stage.to_string()],
-        force: vec![],
-        dry_run: true,
-        jobs: 1,
-        threads: 1,
-        results: None,
-    };
-    let reports = match executor::run(
+    let reports = match executor::plan(
         &loaded.pipeline,
         &loaded.dag,
         &loaded.store,
-        &options,
-        &|_| {},
-        &|_, _, _| {},
+        &[stage.to_string()],
     ) {
         Ok(r) => r,
         Err(e) => {

@@ -189,16 +189,7 @@ pub fn run(
                 None => "new".to_string(),
             };
             if store.has(&key) && !forced {
-                let dir = store.object_dir(&key);
-                let manifest = read_manifest(&dir)?;
-                let outputs = manifest["outputs_sha256"]
-                    .as_str()
-                    .unwrap_or_default()
-                    .to_string();
-                let figure = manifest["key_figure"]
-                    .as_str()
-                    .unwrap_or_default()
-                    .to_string();
+                let (done_object, figure) = cached_object(store, &key)?;
                 log(&format!("{:<16} cached", stage.name));
                 reports.insert(
                     s,
@@ -211,7 +202,7 @@ pub fn run(
                     stage.name.clone(),
                     json!({"key": key, "record": key_record.to_json()}),
                 );
-                done[s] = Some(Done { outputs, dir });
+                done[s] = Some(done_object);
                 continue;
             }
             if options.dry_run {
@@ -358,17 +349,8 @@ fn make_object(
     let forced = options.force.contains(&stage.name);
     if store.has(key) && !forced {
         // Another run made it while we waited.
-        let dir = store.object_dir(key);
-        let manifest = read_manifest(&dir).map_err(|e| e.to_string())?;
-        let outputs = manifest["outputs_sha256"]
-            .as_str()
-            .unwrap_or_default()
-            .to_string();
-        let figure = manifest["key_figure"]
-            .as_str()
-            .unwrap_or_default()
-            .to_string();
-        return Ok((Done { outputs, dir }, figure, 0.0));
+        let (done_object, figure) = cached_object(store, key).map_err(|e| e.to_string())?;
+        return Ok((done_object, figure, 0.0));
     }
     let mut upstream_tables: Vec<(String, Vec<Table>)> = Vec::new();
     for &u in &dag.upstream[s] {
@@ -487,6 +469,39 @@ fn write_object(
 }
 
 use std::fs::File;
+
+/// A finished object of the store and its key figure, from its manifest.
+fn cached_object(store: &Store, key: &str) -> io::Result<(Done, String)> {
+    let dir = store.object_dir(key);
+    let manifest = read_manifest(&dir)?;
+    let text = |field: &str| manifest[field].as_str().unwrap_or_default().to_string();
+    Ok((
+        Done {
+            outputs: text("outputs_sha256"),
+            dir,
+        },
+        text("key_figure"),
+    ))
+}
+
+/// What a run would do, stage by stage, without running or logging anything: the keys of
+/// the stages that are cached (for `show` and `gc`).
+pub fn plan(
+    pipeline: &Pipeline,
+    dag: &Dag,
+    store: &Store,
+    only: &[String],
+) -> Result<Vec<StageReport>, RunError> {
+    let options = RunOptions {
+        only: only.to_vec(),
+        force: vec![],
+        dry_run: true,
+        jobs: 1,
+        threads: 1,
+        results: None,
+    };
+    run(pipeline, dag, store, &options, &|_| {}, &|_, _, _| {})
+}
 
 /// The manifest of an object.
 pub fn read_manifest(dir: &Path) -> io::Result<Value> {
