@@ -62,6 +62,61 @@ pub struct WaveSpeedMaterial {
 }
 
 impl Material {
+    /// The names of the fields, in the order of [`Material::values`].
+    pub const FIELDS: [&'static str; 13] = [
+        "density",
+        "element_normal_stiffness",
+        "element_shear_stiffness",
+        "element_normal_damping",
+        "element_shear_damping",
+        "pore_normal_stiffness",
+        "pore_shear_stiffness",
+        "pore_normal_damping",
+        "pore_shear_damping",
+        "bond_reach",
+        "critical_strain",
+        "cohesion",
+        "friction",
+    ];
+
+    /// Every field, in the order of [`Material::FIELDS`].
+    pub fn values(&self) -> [f64; 13] {
+        [
+            self.density,
+            self.element_normal_stiffness,
+            self.element_shear_stiffness,
+            self.element_normal_damping,
+            self.element_shear_damping,
+            self.pore_normal_stiffness,
+            self.pore_shear_stiffness,
+            self.pore_normal_damping,
+            self.pore_shear_damping,
+            self.bond_reach,
+            self.critical_strain,
+            self.cohesion,
+            self.friction,
+        ]
+    }
+
+    /// The material of `values` in the order of [`Material::FIELDS`].
+    pub fn from_values(v: [f64; 13]) -> Material {
+        Material {
+            density: v[0],
+            element_normal_stiffness: v[1],
+            element_shear_stiffness: v[2],
+            element_normal_damping: v[3],
+            element_shear_damping: v[4],
+            pore_normal_stiffness: v[5],
+            pore_shear_stiffness: v[6],
+            pore_normal_damping: v[7],
+            pore_shear_damping: v[8],
+            bond_reach: v[9],
+            critical_strain: v[10],
+            cohesion: v[11],
+            friction: v[12],
+        }
+    }
+
     /// Composite normal constant KN = k_en + k_pn (3.1.4a + 3.1.4b).
     pub fn composite_normal_stiffness(&self) -> f64 {
         self.element_normal_stiffness + self.pore_normal_stiffness
@@ -157,28 +212,12 @@ impl Material {
 
     /// Checks that every parameter is finite and in range; the message names the field.
     pub fn validate(&self) -> Result<(), String> {
-        let fields = [
-            ("density", self.density, false),
-            (
-                "element_normal_stiffness",
-                self.element_normal_stiffness,
-                true,
-            ),
-            (
-                "element_shear_stiffness",
-                self.element_shear_stiffness,
-                true,
-            ),
-            ("element_normal_damping", self.element_normal_damping, true),
-            ("element_shear_damping", self.element_shear_damping, true),
-            ("pore_normal_stiffness", self.pore_normal_stiffness, true),
-            ("pore_shear_stiffness", self.pore_shear_stiffness, true),
-            ("pore_normal_damping", self.pore_normal_damping, true),
-            ("pore_shear_damping", self.pore_shear_damping, true),
-            ("bond_reach", self.bond_reach, true),
-            ("cohesion", self.cohesion, true),
-            ("friction", self.friction, true),
-        ];
+        // Everything but beta must be finite and >= 0, the density > 0.
+        let fields = Material::FIELDS
+            .iter()
+            .zip(self.values())
+            .filter(|(name, _)| **name != "critical_strain")
+            .map(|(name, value)| (*name, value, *name != "density"));
         for (name, value, zero_ok) in fields {
             if !value.is_finite() || value < 0.0 || (!zero_ok && value == 0.0) {
                 let want = if zero_ok { ">= 0" } else { "> 0" };

@@ -78,6 +78,25 @@ pub fn paper_table_4_2_2() -> Material {
 }
 
 impl MaterialSpec {
+    /// The fields given, in the order of [`Material::FIELDS`].
+    fn given(&self) -> [Option<f64>; 13] {
+        [
+            self.density,
+            self.element_normal_stiffness,
+            self.element_shear_stiffness,
+            self.element_normal_damping,
+            self.element_shear_damping,
+            self.pore_normal_stiffness,
+            self.pore_shear_stiffness,
+            self.pore_normal_damping,
+            self.pore_shear_damping,
+            self.bond_reach,
+            self.critical_strain,
+            self.cohesion,
+            self.friction,
+        ]
+    }
+
     /// The kernel material: the preset with the given fields replaced. `Err` names the field.
     pub fn resolve(&self) -> Result<Material, (String, String)> {
         let base = match self.preset.as_deref() {
@@ -93,66 +112,17 @@ impl MaterialSpec {
             }
             None => None,
         };
-        let pick = |name: &str, value: Option<f64>, preset: Option<f64>| {
-            value.or(preset).ok_or_else(|| {
+        let given = self.given();
+        let mut values = [0.0; 13];
+        for (k, name) in Material::FIELDS.iter().enumerate() {
+            values[k] = given[k].or(base.map(|b| b.values()[k])).ok_or_else(|| {
                 (
                     name.to_string(),
                     "missing: give it or start from a preset".to_string(),
                 )
-            })
-        };
-        let b = base.as_ref();
-        let m = Material {
-            density: pick("density", self.density, b.map(|b| b.density))?,
-            element_normal_stiffness: pick(
-                "element_normal_stiffness",
-                self.element_normal_stiffness,
-                b.map(|b| b.element_normal_stiffness),
-            )?,
-            element_shear_stiffness: pick(
-                "element_shear_stiffness",
-                self.element_shear_stiffness,
-                b.map(|b| b.element_shear_stiffness),
-            )?,
-            element_normal_damping: pick(
-                "element_normal_damping",
-                self.element_normal_damping,
-                b.map(|b| b.element_normal_damping),
-            )?,
-            element_shear_damping: pick(
-                "element_shear_damping",
-                self.element_shear_damping,
-                b.map(|b| b.element_shear_damping),
-            )?,
-            pore_normal_stiffness: pick(
-                "pore_normal_stiffness",
-                self.pore_normal_stiffness,
-                b.map(|b| b.pore_normal_stiffness),
-            )?,
-            pore_shear_stiffness: pick(
-                "pore_shear_stiffness",
-                self.pore_shear_stiffness,
-                b.map(|b| b.pore_shear_stiffness),
-            )?,
-            pore_normal_damping: pick(
-                "pore_normal_damping",
-                self.pore_normal_damping,
-                b.map(|b| b.pore_normal_damping),
-            )?,
-            pore_shear_damping: pick(
-                "pore_shear_damping",
-                self.pore_shear_damping,
-                b.map(|b| b.pore_shear_damping),
-            )?,
-            bond_reach: pick("bond_reach", self.bond_reach, b.map(|b| b.bond_reach))?,
-            critical_strain: pick(
-                "critical_strain",
-                self.critical_strain,
-                b.map(|b| b.critical_strain),
-            )?,
-            cohesion: pick("cohesion", self.cohesion, b.map(|b| b.cohesion))?,
-            friction: pick("friction", self.friction, b.map(|b| b.friction))?,
-        };
+            })?;
+        }
+        let m = Material::from_values(values);
         m.validate().map_err(|message| {
             let field = message.split(' ').next().unwrap_or("").to_string();
             (field, message)
@@ -163,41 +133,21 @@ impl MaterialSpec {
 
 /// The canonical JSON of a material: every field, by its full name.
 pub fn material_json(m: &Material) -> serde_json::Value {
-    serde_json::json!({
-        "density": m.density,
-        "element_normal_stiffness": m.element_normal_stiffness,
-        "element_shear_stiffness": m.element_shear_stiffness,
-        "element_normal_damping": m.element_normal_damping,
-        "element_shear_damping": m.element_shear_damping,
-        "pore_normal_stiffness": m.pore_normal_stiffness,
-        "pore_shear_stiffness": m.pore_shear_stiffness,
-        "pore_normal_damping": m.pore_normal_damping,
-        "pore_shear_damping": m.pore_shear_damping,
-        "bond_reach": m.bond_reach,
-        "critical_strain": m.critical_strain,
-        "cohesion": m.cohesion,
-        "friction": m.friction,
-    })
+    let map = Material::FIELDS
+        .iter()
+        .zip(m.values())
+        .map(|(name, value)| (name.to_string(), serde_json::json!(value)))
+        .collect();
+    serde_json::Value::Object(map)
 }
 
 /// The material back from its canonical JSON (as stages receive it).
 pub fn material_from_json(v: &serde_json::Value) -> Option<Material> {
-    let f = |k: &str| v.get(k).and_then(|x| x.as_f64());
-    Some(Material {
-        density: f("density")?,
-        element_normal_stiffness: f("element_normal_stiffness")?,
-        element_shear_stiffness: f("element_shear_stiffness")?,
-        element_normal_damping: f("element_normal_damping")?,
-        element_shear_damping: f("element_shear_damping")?,
-        pore_normal_stiffness: f("pore_normal_stiffness")?,
-        pore_shear_stiffness: f("pore_shear_stiffness")?,
-        pore_normal_damping: f("pore_normal_damping")?,
-        pore_shear_damping: f("pore_shear_damping")?,
-        bond_reach: f("bond_reach")?,
-        critical_strain: f("critical_strain")?,
-        cohesion: f("cohesion")?,
-        friction: f("friction")?,
-    })
+    let mut values = [0.0; 13];
+    for (k, name) in Material::FIELDS.iter().enumerate() {
+        values[k] = v.get(*name)?.as_f64()?;
+    }
+    Some(Material::from_values(values))
 }
 
 #[cfg(test)]

@@ -13,45 +13,11 @@ use super::tables::Table;
 use crate::kernel::neighbours::ContactList;
 use crate::kernel::{BreakCause, Material, PoreSpringSet, PoreState, Snapshot};
 
-const MATERIAL_FIELDS: [&str; 13] = [
-    "density",
-    "element_normal_stiffness",
-    "element_shear_stiffness",
-    "element_normal_damping",
-    "element_shear_damping",
-    "pore_normal_stiffness",
-    "pore_shear_stiffness",
-    "pore_normal_damping",
-    "pore_shear_damping",
-    "bond_reach",
-    "critical_strain",
-    "cohesion",
-    "friction",
-];
-
-fn material_values(m: &Material) -> [f64; 13] {
-    [
-        m.density,
-        m.element_normal_stiffness,
-        m.element_shear_stiffness,
-        m.element_normal_damping,
-        m.element_shear_damping,
-        m.pore_normal_stiffness,
-        m.pore_shear_stiffness,
-        m.pore_normal_damping,
-        m.pore_shear_damping,
-        m.bond_reach,
-        m.critical_strain,
-        m.cohesion,
-        m.friction,
-    ]
-}
-
 /// The `divisions` table: one row per division, its material.
 pub fn divisions_table(materials: &[Material]) -> Table {
     let mut fields = vec![Field::new("division", DataType::UInt32, false)];
     fields.extend(
-        MATERIAL_FIELDS
+        Material::FIELDS
             .iter()
             .map(|n| Field::new(*n, DataType::Float64, false)),
     );
@@ -60,7 +26,7 @@ pub fn divisions_table(materials: &[Material]) -> Table {
     ))];
     for k in 0..13 {
         columns.push(Arc::new(Float64Array::from_iter_values(
-            materials.iter().map(|m| material_values(m)[k]),
+            materials.iter().map(|m| m.values()[k]),
         )));
     }
     let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), columns).expect("schema");
@@ -95,26 +61,12 @@ fn u32s(batch: &RecordBatch, name: &str) -> Result<Vec<u32>, String> {
 
 /// The materials back from a `divisions` table.
 pub fn materials_from(batch: &RecordBatch) -> Result<Vec<Material>, String> {
-    let cols: Vec<Vec<f64>> = MATERIAL_FIELDS
+    let cols: Vec<Vec<f64>> = Material::FIELDS
         .iter()
         .map(|n| floats(batch, n))
         .collect::<Result<_, _>>()?;
     Ok((0..batch.num_rows())
-        .map(|r| Material {
-            density: cols[0][r],
-            element_normal_stiffness: cols[1][r],
-            element_shear_stiffness: cols[2][r],
-            element_normal_damping: cols[3][r],
-            element_shear_damping: cols[4][r],
-            pore_normal_stiffness: cols[5][r],
-            pore_shear_stiffness: cols[6][r],
-            pore_normal_damping: cols[7][r],
-            pore_shear_damping: cols[8][r],
-            bond_reach: cols[9][r],
-            critical_strain: cols[10][r],
-            cohesion: cols[11][r],
-            friction: cols[12][r],
-        })
+        .map(|r| Material::from_values(std::array::from_fn(|k| cols[k][r])))
         .collect())
 }
 
