@@ -1,20 +1,25 @@
 # The paper's experiments as one pipeline: "Computer Simulations of Dynamic Fracture and
-# Rupture Propagation". Sections 4-5 (crust fracture) and 6-7 (rupture) share nothing but the
-# kernel, so they are two independent branches of this graph.
+# Rupture Propagation". Sections 6-7 (rupture) and 4-5 (crust fracture) share nothing but the
+# kernel, so they are independent branches of this graph.
 #
 #   cargo run --release -- run pipelines/paper.yaml
+#   then read results/paper/summary.md (every case beside the paper's figures)
 #
-# What runs today: the models' geometry and pore springs. The experiments that follow
-# (compress, shear-box, press, preshear, critical, rupture, barriers) plug in as further stages.
+# Choices the paper leaves open are written here as parameters and explained in README.md,
+# "Where we depart from the paper". The crust experiments of sections 4-5 (compress,
+# shear-box, fracture-by-beta) are not in it yet: only their packing.
 pipeline: paper
 seed: 1998
 
 defaults:
-  dt: 1.0e-4            # s; the kernel refuses a dt above the stability bound
+  dt: 1.0e-4            # s; the kernel refuses a dt above the stability bound (c_en = 2e6)
   integrator: verlet    # or paper (eq. 2.3.3-2.3.5)
 
 materials:
-  fault-rock:           # Table 6.1, density derived from Vp = 3.05 km/s (README)
+  fault-rock:           # Table 6.1, density derived from Vp = 3.05 km/s (README), with
+    preset: paper-table-6-1  # c_en = 2.0e6 N s/m: the printed 2.0e7 damps every contact
+    c_en: 2.0e6              # five times over critically (README); see the printed-* stages
+  fault-rock-printed:   # Table 6.1 exactly as printed (c_en = 2.0e7 N s/m)
     preset: paper-table-6-1
   crust-rock:           # Table 4.2.2
     preset: paper-table-4-2-2
@@ -29,10 +34,241 @@ stages:
     columns: 300
     radius: 2.5
 
-  # Section 2.4.1 on the fault model: pore springs within alpha*(ri + rj), alpha = 1.1.
+  # Section 2.4.1 on the fault model: pore springs within alpha*(ri + rj), alpha = 1.1
+  # (none between two support elements).
   fault-bonds:
     kind: bond
     needs: fault
+
+  # Section 6.2, preparation: the bottom support moved vertically at a constant rate (here
+  # pulled down 0.1 m: the paper's pore springs end up "under tension", 7.2), then damped to
+  # rest; the end columns follow the bottom support linearly in height (README).
+  fault-press:
+    kind: press
+    needs: fault-bonds
+    displacement: -0.1
+    rate: 0.5
+    end_columns: follow
+
+  # ... then moved horizontally, to the left so that the bottom-left corner is the critical
+  # place (6.3.1), by 4 m: enough for beta_cr ~ 1.04, near Table 6.1's 1.05. Table 6.1's
+  # preparation strengths (beta 1.10, C 5e12 N) keep every pore spring intact.
+  fault-preshear:
+    kind: preshear
+    needs: fault-press
+    displacement: -4.0
+    rate: 5.0
+    end_columns: follow
+
+  # Section 5.2 / 6.2: beta lowered over time until the first crack gives beta_cr; C is set to
+  # Table 6.1's critical 5.0e9 N, which is far above the model's shear demand (the stage
+  # reports it), so cracks come by tension, as the paper attributes its speed to.
+  fault-critical:
+    kind: critical
+    needs: fault-preshear
+    apply: [beta]
+    cohesion_otherwise: 5.0e9
+
+  # Section 6.3.1: the standard case, a few pore springs broken at the bottom-left corner.
+  standard:
+    kind: rupture
+    needs: fault-critical
+    incite: &corner {x: 0.0, z: 0.0, count: 3}
+    limits: &limits {duration: 1.5, quiet_time: 0.1}
+
+  # Section 6.3.2: barriers from the middle (x >= 750 m). Default reading: "C_EDEM and
+  # beta_cr" scaled as written (beta' = s*beta), the reading closest to the paper's sequence
+  # (README); the strain-to-failure and friction-angle readings follow as variants.
+  barrier-110:
+    kind: rupture
+    needs: fault-critical
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, factor: 1.1, scale: [cohesion, beta]}
+  barrier-120:
+    kind: rupture
+    needs: fault-critical
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, factor: 1.2, scale: [cohesion, beta]}
+  barrier-130:
+    kind: rupture
+    needs: fault-critical
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, factor: 1.3, scale: [cohesion, beta]}
+  barrier-random:
+    kind: rupture
+    needs: fault-critical
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, random: [1.0, 1.5], scale: [cohesion, beta]}
+
+  # The strain-to-failure reading: beta' - 1 = s*(beta - 1).
+  barrier-strain-110:
+    kind: rupture
+    needs: fault-critical
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, factor: 1.1, scale: [cohesion, strain]}
+  barrier-strain-120:
+    kind: rupture
+    needs: fault-critical
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, factor: 1.2, scale: [cohesion, strain]}
+  barrier-strain-130:
+    kind: rupture
+    needs: fault-critical
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, factor: 1.3, scale: [cohesion, strain]}
+  barrier-strain-random:
+    kind: rupture
+    needs: fault-critical
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, random: [1.0, 1.5], scale: [cohesion, strain]}
+
+  # The "cohesion and friction angle" reading (6.3.2.1): with tension cracks only, it cannot
+  # slow the rupture; one factor shows it.
+  barrier-angle-130:
+    kind: rupture
+    needs: fault-critical
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, factor: 1.3, scale: [cohesion, friction_angle]}
+
+  # The same chain with Table 6.1's printed c_en = 2.0e7 N s/m (dt halved for its bound).
+  printed-fault:
+    kind: lattice
+    material: fault-rock-printed
+    rows: 5
+    columns: 300
+    radius: 2.5
+  printed-bonds:
+    kind: bond
+    needs: printed-fault
+  printed-press:
+    kind: press
+    needs: printed-bonds
+    dt: 5.0e-5
+    displacement: -0.1
+    rate: 0.5
+    end_columns: follow
+  printed-preshear:
+    kind: preshear
+    needs: printed-press
+    dt: 5.0e-5
+    displacement: -4.0
+    rate: 5.0
+    end_columns: follow
+  printed-critical:
+    kind: critical
+    needs: printed-preshear
+    dt: 5.0e-5
+    apply: [beta]
+    cohesion_otherwise: 5.0e9
+  printed-standard:
+    kind: rupture
+    needs: printed-critical
+    dt: 5.0e-5
+    incite: *corner
+    limits: *limits
+
+  # Section 7.2: the model altered so its pore springs carry compression: pressed up 0.5 m
+  # and shortened 2% horizontally, then pre-sheared as before.
+  compressive-press:
+    kind: press
+    needs: fault-bonds
+    displacement: 0.5
+    rate: 0.5
+    end_columns: follow
+    lateral_strain: 0.02
+  compressive-preshear:
+    kind: preshear
+    needs: compressive-press
+    displacement: -4.0
+    rate: 5.0
+    end_columns: follow
+
+  # Cracks now come by shear, C + mu*f_pn: C lowered until the first crack gives C_cr; beta
+  # is Table 6.1's critical 1.05. The model is handed on at 1.3 C_cr: nearer C_cr the whole
+  # fault sits so close to its shear strength that one crack spreads by itself, which 7.3.1
+  # rules out (README: margins 1.05-1.26 tried).
+  compressive-critical:
+    kind: critical
+    needs: compressive-preshear
+    apply: [cohesion]
+    beta_otherwise: 1.05
+    margin: 1.3
+
+  # The standard rupture in the compressive model: 20 pore springs broken at the corner (3,
+  # 6 and 10 do not start a rupture at this margin).
+  compressive-standard:
+    kind: rupture
+    needs: compressive-critical
+    incite: {x: 0.0, z: 0.0, count: 20}
+    limits: *limits
+
+  # Section 7.3.1: one crack at the bottom centre (C and mu set to zero there), damped to
+  # rest; then a second crack 100, 10, 9, ... 1 elements to its left, each from that state.
+  second-crack:
+    kind: second-crack
+    needs: compressive-critical
+    first: {x: 750.0, z: 2.5, count: 1}
+    settle_time: 0.1
+    offsets: [100, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1]
+    limits: *limits
+
+  # Section 7.3.2: pairs of isolated cracks from both ends inwards, damped to rest after
+  # each, eight in all; then the cohesion of two distant elements set to zero.
+  crack-swarm:
+    kind: crack-swarm
+    needs: compressive-critical
+    z: 2.5
+    pairs: [[100.0, 1395.0], [250.0, 1245.0], [400.0, 1095.0], [550.0, 945.0]]
+    settle_time: 0.1
+    trigger: [680.0, 820.0]
+    limits: *limits
+    watch: &watch [300.0, 500.0, 700.0, 750.0, 900.0, 1100.0]
+
+  # The same with the trigger next to the innermost cracks and its friction removed too.
+  crack-swarm-weakened:
+    kind: crack-swarm
+    needs: compressive-critical
+    z: 2.5
+    pairs: [[100.0, 1395.0], [250.0, 1245.0], [400.0, 1095.0], [550.0, 945.0]]
+    settle_time: 0.1
+    trigger: [575.0, 920.0]
+    trigger_friction: 0.0
+    limits: *limits
+    watch: *watch
+
+  # Every case beside the paper's figures: results/paper/summary.md.
+  report:
+    kind: report
+    needs: [standard, barrier-110, barrier-120, barrier-130, barrier-random,
+            barrier-strain-110, barrier-strain-120, barrier-strain-130, barrier-strain-random,
+            barrier-angle-130, printed-standard, compressive-standard, second-crack, crack-swarm,
+            crack-swarm-weakened]
+    title: "Rupture experiments of sections 6 and 7 beside the paper"
+    cases:
+      - {stage: standard, label: "standard (6.3.1)", paper_velocity: 2760, paper: "2.76 km/s, 0.90 Vp"}
+      - {stage: barrier-110, label: "110% barrier, beta as written", paper_velocity: 2270, paper: "2.27 km/s"}
+      - {stage: barrier-120, label: "120% barrier, beta as written", paper_velocity: 1800, paper: "1.8 km/s"}
+      - {stage: barrier-130, label: "130% barrier, beta as written", paper: "arrested near the barrier"}
+      - {stage: barrier-random, label: "random 100-150% barrier, beta as written", paper: "zigzag, then arrested inside"}
+      - {stage: barrier-strain-110, label: "110% barrier, strain to failure", paper_velocity: 2270, paper: "2.27 km/s"}
+      - {stage: barrier-strain-120, label: "120% barrier, strain to failure", paper_velocity: 1800, paper: "1.8 km/s"}
+      - {stage: barrier-strain-130, label: "130% barrier, strain to failure", paper: "arrested near the barrier"}
+      - {stage: barrier-strain-random, label: "random barrier, strain to failure", paper: "zigzag, then arrested inside"}
+      - {stage: barrier-angle-130, label: "130% barrier, cohesion and friction angle", paper: "arrested near the barrier"}
+      - {stage: printed-standard, label: "standard, printed c_en = 2.0e7", paper_velocity: 2760, paper: "2.76 km/s"}
+      - {stage: compressive-standard, label: "compressive pore springs (7.2)", paper_velocity: 2200, paper: "2.2 km/s, no tension cracks"}
+      - {stage: second-crack, label: "second crack (7.3.1)", paper: "propagates from 9 elements, not from 10 or 100"}
+      - {stage: crack-swarm, label: "isolated cracks, then trigger (7.3.2)", paper: "bilateral; reactions rise, then drop"}
+      - {stage: crack-swarm-weakened, label: "isolated cracks, trigger weakened near them", paper: "bilateral; reactions rise, then drop"}
 
   # Section 4.2, Table 4.2.1: 1,800 inner discs with log-normal radii (eq. 4.2.1) placed
   # without overlap, in a ring of wall elements and an outer frame of 166 (README: the radii

@@ -4,6 +4,7 @@
 //! Arrows point one way: [`cli`] -> [`pipeline`] -> [`stages`] -> [`kernel`]; the kernel
 //! depends on nothing of ours.
 
+pub mod analysis;
 pub mod cli;
 pub mod kernel;
 pub mod pipeline;

@@ -160,3 +160,42 @@ fn cracked_pore_spring_carries_compression_but_no_tension() {
         "intact spring pulls: {pulled}"
     );
 }
+
+/// Steps until a two-disc pore spring pulled apart at 0.1 m/s breaks, with a strength factor.
+fn tension_break_step(strength: StrengthScale) -> (u64, usize) {
+    let mut m = material(1000.0, K, K);
+    m.critical_strain = 1.05;
+    let e = two_discs(
+        0.0,
+        2.0,
+        Motion::FIXED,
+        Motion::Prescribed { vx: 0.1, vz: 0.0 },
+        &m,
+    );
+    let mut pores = PoreSpringSet::bond(&e, &[m]);
+    pores.set_strength(0, strength);
+    let mut sim = Simulation::new(
+        e,
+        pores,
+        vec![m],
+        config(1e-4, Integrator::Verlet, pore_springs_only()),
+    )
+    .unwrap();
+    sim.run(40_000);
+    let events = sim.take_break_events();
+    (events[0].step, events.len())
+}
+
+#[test]
+fn a_strength_factor_scales_the_strain_to_failure_of_one_pore_spring() {
+    // beta = 1.05 and L = 2 m: R = 2.1 m at factor 1; factor 2 doubles the strain: R = 2.2 m
+    let (same, n) = tension_break_step(StrengthScale::SAME);
+    assert_eq!(n, 1);
+    let (doubled, _) = tension_break_step(StrengthScale {
+        strain: 2.0,
+        ..StrengthScale::SAME
+    });
+    let r = |step: u64| 2.0 + 0.1 * 1e-4 * step as f64;
+    assert!(r(same) >= 2.1 - 1e-12 && r(same - 1) < 2.1);
+    assert!(r(doubled) >= 2.2 - 1e-12 && r(doubled - 1) < 2.2);
+}

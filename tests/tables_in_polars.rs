@@ -6,14 +6,12 @@ mod support;
 use polars::prelude::*;
 use support::{DEMO, Project};
 
-#[test]
-fn every_stage_table_reads_in_polars_with_its_schema() {
-    let p = Project::new("polars");
-    p.write("pipelines/demo.yaml", DEMO);
-    p.ok(&["run", "pipelines/demo.yaml"]);
+/// Reads every Parquet table of `stages` in polars and checks it against arrow's reading;
+/// returns the number of tables read.
+fn check_tables(p: &Project, pipeline: &str, stages: &[&str]) -> usize {
     let mut read = 0;
-    for stage in ["fault", "crust", "bonds"] {
-        let dir = p.dir.join("results/demo").join(stage);
+    for stage in stages {
+        let dir = p.dir.join("results").join(pipeline).join(stage);
         for entry in std::fs::read_dir(&dir).unwrap().flatten() {
             let path = entry.path();
             if path.extension().is_none_or(|x| x != "parquet") {
@@ -47,6 +45,15 @@ fn every_stage_table_reads_in_polars_with_its_schema() {
             read += 1;
         }
     }
+    read
+}
+
+#[test]
+fn every_stage_table_reads_in_polars_with_its_schema() {
+    let p = Project::new("polars");
+    p.write("pipelines/demo.yaml", DEMO);
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    let read = check_tables(&p, "demo", &["fault", "crust", "bonds"]);
     assert_eq!(
         read,
         3 + 3 + 4,
@@ -59,4 +66,65 @@ fn every_stage_table_reads_in_polars_with_its_schema() {
         .unwrap();
     let elements = frame.column("elements").unwrap().i64().unwrap().get(0);
     assert_eq!(elements, Some(200));
+}
+
+/// Every dynamic stage kind on a short fault, for its tables.
+const DYNAMIC: &str = "\
+pipeline: dynamic
+seed: 3
+defaults: {dt: 1.0e-4}
+materials:
+  rock: {preset: paper-table-6-1, c_en: 2.0e6}
+stages:
+  fault: {kind: lattice, material: rock, rows: 5, columns: 40, radius: 2.5}
+  bonds: {kind: bond, needs: fault}
+  press: {kind: press, needs: bonds, displacement: -0.1, rate: 0.5, end_columns: follow}
+  shear: {kind: preshear, needs: press, displacement: -3.0, rate: 5.0, end_columns: follow}
+  critical: {kind: critical, needs: shear, apply: [beta], cohesion_otherwise: 5.0e9}
+  cut:
+    kind: rupture
+    needs: critical
+    incite: {x: 0, z: 0, count: 3}
+    limits: {duration: 0.2, quiet_time: 0.05}
+    barrier: {start: 100, random: [1.0, 1.5], scale: [cohesion, strain]}
+  pair:
+    kind: second-crack
+    needs: critical
+    first: {x: 100, z: 2.5, count: 1}
+    settle_time: 0.02
+    offsets: [10, 3]
+    limits: {duration: 0.1, quiet_time: 0.05}
+  swarm:
+    kind: crack-swarm
+    needs: critical
+    z: 2.5
+    pairs: [[20, 180]]
+    settle_time: 0.02
+    trigger: [80, 120]
+    limits: {duration: 0.1, quiet_time: 0.05}
+    watch: [50, 150]
+  report:
+    kind: report
+    needs: [cut, pair, swarm]
+    title: tables
+    cases:
+      - {stage: cut, label: cut}
+      - {stage: pair, label: pair}
+      - {stage: swarm, label: swarm}
+";
+
+#[test]
+fn the_dynamic_stages_tables_read_in_polars_with_their_schemas() {
+    let p = Project::new("polars-dynamic");
+    p.write("pipelines/dynamic.yaml", DYNAMIC);
+    p.ok(&["run", "pipelines/dynamic.yaml", "--quiet"]);
+    let stages = [
+        "press", "shear", "critical", "cut", "pair", "swarm", "report",
+    ];
+    let read = check_tables(&p, "dynamic", &stages);
+    // press and preshear: 6 state tables, forces, rest_decay, summary; critical: 6 + cracks +
+    // summary; rupture: 6 + cracks, rupture_front, forces, summary; second-crack: trials,
+    // cracks, rest_decay, summary; crack-swarm: cracks, forces, summary; report: cases, summary
+    assert_eq!(read, 9 + 9 + 8 + 10 + 4 + 3 + 2);
+    assert!(p.dir.join("results/dynamic/summary.md").exists());
 }

@@ -14,6 +14,7 @@ pub mod pair_pass;
 pub mod pore_law;
 pub mod pore_springs;
 pub mod simulation;
+pub mod strength;
 pub mod timestep;
 
 pub use effects::Effects;
@@ -25,4 +26,5 @@ pub use pore_springs::{BreakCause, BreakEvent, PoreSpringSet, PoreState};
 pub use simulation::{
     KernelError, STANDARD_GRAVITY, SceneConfig, Simulation, Snapshot, StepReport,
 };
+pub use strength::StrengthScale;
 pub use timestep::StabilityBound;

@@ -170,8 +170,10 @@ pub fn bond_pass<
         break_shear_force,
         cracked_shear_force,
         contact_shear_force,
+        strength,
         ..
     } = pores;
+    let strength: &[_] = strength;
     let kin = input.kinematics;
     let c = chunk_len(rest.len(), MIN_PAIRS_PER_TASK);
     (
@@ -186,8 +188,12 @@ pub fn bond_pass<
         out.par_chunks_mut(2 * c),
     )
         .into_par_iter()
+        .enumerate()
         .map(
-            |(rest, state, cause, at, break_normal, break_shear, cracked, contact_shear, out)| {
+            |(
+                chunk,
+                (rest, state, cause, at, break_normal, break_shear, cracked, contact_shear, out),
+            )| {
                 let mut broke = 0;
                 let rows = rest
                     .iter()
@@ -215,11 +221,19 @@ pub fn bond_pass<
                             0.0
                         };
                         let offset = shear_offset(&g, bond.dx, bond.dz, rotation);
+                        let base = &input.pore_table[division];
+                        let scaled;
+                        let constants = if strength.is_empty() {
+                            base
+                        } else {
+                            scaled = strength[chunk * c + local].apply(base);
+                            &scaled
+                        };
                         let response = pore_spring::<PORE_DASHPOT>(
                             &g,
                             bond.length,
                             offset,
-                            &input.pore_table[division],
+                            constants,
                             input.rate,
                             state,
                             cracked,

@@ -5,6 +5,7 @@
 use super::elements::ElementSet;
 use super::material::Material;
 use super::neighbours::candidate_pairs;
+use super::strength::StrengthScale;
 
 /// The state of a pore spring (paper 2.4.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -24,6 +25,9 @@ pub enum BreakCause {
     Tension = 1,
     /// |f_ps| > C + mu*f_pn under compression, > C under tension (2.4.5, 2.5.6, 2.5.7).
     Shear = 2,
+    /// Cracked by a stage, not by a criterion: how a rupture is incited (6.3.1) or a crack is
+    /// created (7.3).
+    Incited = 3,
 }
 
 impl BreakCause {
@@ -32,6 +36,7 @@ impl BreakCause {
         match self {
             BreakCause::Tension => "tension",
             BreakCause::Shear => "shear",
+            BreakCause::Incited => "incited",
         }
     }
 }
@@ -95,6 +100,9 @@ pub struct PoreSpringSet {
     /// Shear history f_es of the element contact between the two bonded elements, N
     /// (2.2.10a); a bonded pair's contact is evaluated with its pore spring.
     pub contact_shear_force: Vec<f64>,
+    /// Each spring's strength relative to its division's (see `strength.rs`); empty when every
+    /// spring has its division's strength, else one per spring.
+    pub strength: Vec<StrengthScale>,
 }
 
 impl PoreSpringSet {
@@ -136,6 +144,25 @@ impl PoreSpringSet {
         self.break_shear_force.push(0.0);
         self.cracked_shear_force.push(0.0);
         self.contact_shear_force.push(0.0);
+        if !self.strength.is_empty() {
+            self.strength.push(StrengthScale::SAME);
+        }
+    }
+
+    /// Pore spring k's strength relative to its division's.
+    pub fn strength_of(&self, k: usize) -> StrengthScale {
+        self.strength.get(k).copied().unwrap_or(StrengthScale::SAME)
+    }
+
+    /// Sets pore spring k's strength relative to its division's.
+    pub fn set_strength(&mut self, k: usize, scale: StrengthScale) {
+        if self.strength.is_empty() {
+            if scale.is_same() {
+                return;
+            }
+            self.strength = vec![StrengthScale::SAME; self.len()];
+        }
+        self.strength[k] = scale;
     }
 
     /// Sets pore springs between every pair of elements of the same division whose centres are
@@ -165,8 +192,37 @@ impl PoreSpringSet {
         set
     }
 
+    /// Keeps only the pore springs for which `keep(k)` holds, in order.
+    pub fn retain(&mut self, keep: impl Fn(usize) -> bool) {
+        let kept: Vec<usize> = (0..self.len()).filter(|&k| keep(k)).collect();
+        fn pick<T: Copy>(v: &[T], kept: &[usize]) -> Vec<T> {
+            kept.iter().map(|&k| v[k]).collect()
+        }
+        *self = PoreSpringSet {
+            i: pick(&self.i, &kept),
+            j: pick(&self.j, &kept),
+            rest_length: pick(&self.rest_length, &kept),
+            rest_dx: pick(&self.rest_dx, &kept),
+            rest_dz: pick(&self.rest_dz, &kept),
+            rest_rotation: pick(&self.rest_rotation, &kept),
+            state: pick(&self.state, &kept),
+            cause: pick(&self.cause, &kept),
+            broken_at_step: pick(&self.broken_at_step, &kept),
+            break_normal_force: pick(&self.break_normal_force, &kept),
+            break_shear_force: pick(&self.break_shear_force, &kept),
+            cracked_shear_force: pick(&self.cracked_shear_force, &kept),
+            contact_shear_force: pick(&self.contact_shear_force, &kept),
+            strength: if self.strength.is_empty() {
+                Vec::new()
+            } else {
+                pick(&self.strength, &kept)
+            },
+        };
+    }
+
     /// Marks pore spring k cracked with the given cause, as a stage that incites a rupture does
-    /// (paper 6.2: "breaking a few pore springs"). Returns false if it was cracked already.
+    /// (paper 6.3.1: "instantaneously breaking a few pore springs"). Returns false if it was
+    /// cracked already.
     pub fn crack(&mut self, k: usize, cause: BreakCause, step: u64) -> bool {
         if self.state[k] == PoreState::Cracked {
             return false;

@@ -16,7 +16,7 @@ use super::pair_pass::{
     pack_kinematics,
 };
 use super::pore_law::PoreConstants;
-use super::pore_springs::{BreakEvent, PoreSpringSet};
+use super::pore_springs::{BreakCause, BreakEvent, PoreSpringSet};
 use super::timestep::{StabilityBound, StabilityInputs, stability_bound};
 
 /// Standard gravity, m/s^2.
@@ -426,7 +426,8 @@ impl Simulation {
         let p = &self.pore_springs;
         let e = &self.elements;
         for k in 0..p.len() {
-            if p.broken_at_step[k] != self.step {
+            // cracks a stage made ([`PoreSpringSet::crack`]) are its own to record
+            if p.broken_at_step[k] != self.step || p.cause[k] == Some(BreakCause::Incited) {
                 continue;
             }
             let (i, j) = (p.i[k] as usize, p.j[k] as usize);

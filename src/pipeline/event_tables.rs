@@ -91,6 +91,7 @@ pub fn cracks_from(batch: &RecordBatch) -> Result<Vec<BreakEvent>, String> {
             let cause = match causes.value(r) {
                 "tension" => BreakCause::Tension,
                 "shear" => BreakCause::Shear,
+                "incited" => BreakCause::Incited,
                 other => return Err(format!("row {r}: unknown cause '{other}'")),
             };
             Ok(BreakEvent {

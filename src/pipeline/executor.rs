@@ -439,6 +439,15 @@ fn write_object(
         files.insert(name, json!(sha));
         rows.insert(table.name.clone(), json!(table.batch.num_rows()));
     }
+    for (name, text) in &output.documents {
+        let path = dir.join(name);
+        fs::write(&path, text)?;
+        File::open(&path)?.sync_all()?;
+        use sha2::Digest;
+        let sha = hex(&sha2::Sha256::digest(text.as_bytes()));
+        lines.push(format!("{name}:{sha}"));
+        files.insert(name.clone(), json!(sha));
+    }
     lines.sort();
     use sha2::Digest;
     let outputs = hex(&sha2::Sha256::digest(lines.join("\n").as_bytes()));
@@ -539,18 +548,33 @@ fn link_results(results: &Path, p: &Pipeline, done: &[Option<Done>]) -> io::Resu
         }
         let target = fs::canonicalize(&d.dir)?;
         let link = base.join(&p.stages[s].name);
-        let temp = base.join(format!(".{}.{}", p.stages[s].name, std::process::id()));
-        let _ = fs::remove_file(&temp);
-        #[cfg(unix)]
-        std::os::unix::fs::symlink(&target, &temp)?;
-        #[cfg(not(unix))]
-        fs::write(&temp, target.to_string_lossy().as_bytes())?;
         if link.is_dir() && !link.is_symlink() {
             fs::remove_dir_all(&link)?;
         }
-        fs::rename(&temp, &link)?;
+        link_atomically(&target, &link)?;
+        // a stage's documents (a report's summary.md) at results/<pipeline>/<name>
+        for entry in fs::read_dir(&target)? {
+            let path = entry?.path();
+            if path.extension().is_some_and(|e| e == "md")
+                && let Some(name) = path.file_name()
+            {
+                link_atomically(&path, &base.join(name))?;
+            }
+        }
     }
     Ok(())
+}
+
+/// Makes `link` point at `target`, replacing what was there in one rename.
+fn link_atomically(target: &Path, link: &Path) -> io::Result<()> {
+    let name = link.file_name().unwrap_or_default().to_string_lossy();
+    let temp = link.with_file_name(format!(".{name}.{}", std::process::id()));
+    let _ = fs::remove_file(&temp);
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(target, &temp)?;
+    #[cfg(not(unix))]
+    fs::write(&temp, target.to_string_lossy().as_bytes())?;
+    fs::rename(&temp, link)
 }
 
 /// CPU seconds of this process (user + system), where the platform tells.

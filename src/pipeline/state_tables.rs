@@ -11,7 +11,7 @@ use arrow_schema::{DataType, Field, Schema};
 
 use super::tables::Table;
 use crate::kernel::neighbours::ContactList;
-use crate::kernel::{BreakCause, Material, PoreSpringSet, PoreState, Snapshot};
+use crate::kernel::{BreakCause, Material, PoreSpringSet, PoreState, Snapshot, StrengthScale};
 
 /// The `divisions` table: one row per division, its material.
 pub fn divisions_table(materials: &[Material]) -> Table {
@@ -72,8 +72,12 @@ pub fn materials_from(batch: &RecordBatch) -> Result<Vec<Material>, String> {
 
 /// The `pore_springs` table: i, j, rest_length, rest_dx, rest_dz, rest_rotation, state
 /// (`intact`/`cracked`), cause (`tension`/`shear`/empty), broken_at_step (u64::MAX while
-/// intact), break_normal_force, break_shear_force, cracked_shear_force, contact_shear_force.
+/// intact), break_normal_force, break_shear_force, cracked_shear_force, contact_shear_force,
+/// and the strength factors cohesion_factor, friction_factor, strain_factor (1 = the division's).
 pub fn pore_springs_table(p: &PoreSpringSet) -> Table {
+    let factor = |get: fn(&StrengthScale) -> f64| -> Vec<f64> {
+        (0..p.len()).map(|k| get(&p.strength_of(k))).collect()
+    };
     let state = |s: &PoreState| match s {
         PoreState::Intact => "intact",
         PoreState::Cracked => "cracked",
@@ -114,6 +118,9 @@ pub fn pore_springs_table(p: &PoreSpringSet) -> Table {
         f("break_shear_force", &p.break_shear_force),
         f("cracked_shear_force", &p.cracked_shear_force),
         f("contact_shear_force", &p.contact_shear_force),
+        f("cohesion_factor", &factor(|s| s.cohesion)),
+        f("friction_factor", &factor(|s| s.friction)),
+        f("strain_factor", &factor(|s| s.strain)),
     ];
     let (fields, arrays): (Vec<Field>, Vec<ArrayRef>) = columns.into_iter().unzip();
     let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays).expect("schema");
@@ -151,6 +158,7 @@ pub fn pore_springs_from(batch: &RecordBatch) -> Result<PoreSpringSet, String> {
             "" => Ok(None),
             "tension" => Ok(Some(BreakCause::Tension)),
             "shear" => Ok(Some(BreakCause::Shear)),
+            "incited" => Ok(Some(BreakCause::Incited)),
             other => Err(format!("unknown break cause '{other}'")),
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -160,7 +168,28 @@ pub fn pore_springs_from(batch: &RecordBatch) -> Result<PoreSpringSet, String> {
     if broken.data_type() != &DataType::UInt64 {
         return Err("column 'broken_at_step' must be UInt64".into());
     }
+    let (cohesion, friction, strain) = (
+        floats(batch, "cohesion_factor")?,
+        floats(batch, "friction_factor")?,
+        floats(batch, "strain_factor")?,
+    );
+    let strength: Vec<StrengthScale> = (0..batch.num_rows())
+        .map(|k| StrengthScale {
+            cohesion: cohesion[k],
+            friction: friction[k],
+            strain: strain[k],
+        })
+        .collect();
+    for (k, s) in strength.iter().enumerate() {
+        s.validate().map_err(|e| format!("pore spring {k}: {e}"))?;
+    }
+    let strength = if strength.iter().all(StrengthScale::is_same) {
+        Vec::new()
+    } else {
+        strength
+    };
     Ok(PoreSpringSet {
+        strength,
         i: u32s(batch, "i")?,
         j: u32s(batch, "j")?,
         rest_length: floats(batch, "rest_length")?,
@@ -306,6 +335,14 @@ mod tests {
         let mut p = PoreSpringSet::bond(&e, &[m]);
         p.crack(0, BreakCause::Shear, 7);
         p.cracked_shear_force[0] = -3.5;
+        assert_eq!(pore_springs_from(&pore_springs_table(&p).batch).unwrap(), p);
+        p.set_strength(
+            0,
+            StrengthScale {
+                cohesion: 1.3,
+                ..StrengthScale::SAME
+            },
+        );
         assert_eq!(pore_springs_from(&pore_springs_table(&p).batch).unwrap(), p);
         let c = ContactList {
             i: vec![0],

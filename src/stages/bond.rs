@@ -1,5 +1,6 @@
 //! `bond`: sets the pore springs (paper 2.4.1) on the elements of the stage it needs:
-//! between elements of one division whose centres are within alpha*(ri + rj), rest length R0.
+//! between elements of one division whose centres are within alpha*(ri + rj), rest length R0;
+//! by default not between two support elements.
 
 use serde::{Deserialize, Serialize};
 
@@ -19,6 +20,11 @@ pub struct BondParams {
     /// alpha for every division, overriding the materials' `bond_reach` (default: theirs).
     #[serde(default)]
     pub alpha: Option<f64>,
+    /// Also bond two support elements to each other (default: false). Such a spring joins two
+    /// elements whose motion is prescribed: it carries nothing into the model, and its cracks
+    /// (a moved bottom row pulling at a held end column) are not fractures of the model.
+    #[serde(default)]
+    pub between_supports: bool,
 }
 
 impl CheckParams for BondParams {
@@ -36,11 +42,11 @@ impl CheckParams for BondParams {
 /// The `bond` kind.
 pub const KIND: StageKind = StageKind {
     name: "bond",
-    version: 1,
+    version: 2,
     uses_seed: false,
     reads: &["elements", "divisions"],
     writes: &["elements", "divisions", "pore_springs", "summary"],
-    fields: &["alpha"],
+    fields: &["alpha", "between_supports"],
     parse: parse_params::<BondParams>,
     run,
 };
@@ -57,7 +63,12 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         }
     }
     e.validate(materials.len()).map_err(StageError)?;
-    let pores = PoreSpringSet::bond(&e, &materials);
+    let mut pores = PoreSpringSet::bond(&e, &materials);
+    if !p.between_supports {
+        let support = |k: u32| e.motion[k as usize].is_support();
+        let (i, j) = (pores.i.clone(), pores.j.clone());
+        pores.retain(|k| !(support(i[k]) && support(j[k])));
+    }
     let free = e.motion.iter().filter(|m| !m.is_support()).count().max(1);
     let mut per_element = vec![0u32; e.len()];
     for k in 0..pores.len() {
@@ -78,6 +89,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         ),
     ]);
     Ok(StageOutput {
+        documents: Vec::new(),
         key_figure: format!(
             "{} pore springs, {coordination:.2} per inner element",
             pores.len()

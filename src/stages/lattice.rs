@@ -134,6 +134,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         ),
     ]);
     Ok(StageOutput {
+        documents: Vec::new(),
         tables: vec![table, divisions_table(&[material]), summary],
         key_figure: format!("{n} elements ({} inner, {supports} support)", n - supports),
     })

@@ -4,9 +4,18 @@
 //! [`REGISTRY`] is the one list of kinds; a kind declares its parameter struct (with
 //! `deny_unknown_fields`), the tables it reads from the stages it needs and the tables it writes.
 
+pub mod barrier;
 pub mod bond;
+pub mod crack_swarm;
+pub mod critical;
+pub mod drive;
+pub mod incite;
 pub mod lattice;
 pub mod packing;
+pub mod report;
+pub mod rupture;
+pub mod scene;
+pub mod second_crack;
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -42,7 +51,18 @@ impl std::fmt::Debug for StageKind {
 }
 
 /// Every stage kind.
-pub static REGISTRY: &[StageKind] = &[lattice::KIND, packing::KIND, bond::KIND];
+pub static REGISTRY: &[StageKind] = &[
+    lattice::KIND,
+    packing::KIND,
+    bond::KIND,
+    drive::PRESS,
+    drive::PRESHEAR,
+    critical::KIND,
+    rupture::KIND,
+    second_crack::KIND,
+    crack_swarm::KIND,
+    report::KIND,
+];
 
 /// The kind called `name`.
 pub fn kind(name: &str) -> Option<&'static StageKind> {
@@ -96,6 +116,9 @@ pub struct StageOutput {
     pub tables: Vec<Table>,
     /// Its key figure for the run table ("1500 elements").
     pub key_figure: String,
+    /// Text documents (name, contents) written beside its tables, such as a report's
+    /// `summary.md`; `results/<pipeline>/<name>` links to each.
+    pub documents: Vec<(String, String)>,
 }
 
 /// Parameters a stage checks after parsing.

@@ -200,7 +200,8 @@ pub fn log_normal_radii(
     radii
 }
 
-fn uniform(rng: &mut ChaCha8Rng) -> f64 {
+/// A uniform draw in [0, 1) from the top 53 bits of one u64 (the same on every platform).
+pub(crate) fn uniform(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
 }
 
@@ -340,6 +341,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         ("placement_height_m", Figure::Number(h)),
     ]);
     Ok(StageOutput {
+        documents: Vec::new(),
         tables: vec![table, divisions_table(&[material]), summary],
         key_figure: format!("{} discs, mean r {mean:.3} m, sd {sd:.3} m", placed.len()),
     })

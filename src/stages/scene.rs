@@ -1,0 +1,414 @@
+//! What the dynamic stages share: a model loaded from the stage it needs (continued exactly if
+//! that stage ran one), handed on as state tables; damping to rest (paper 4.2, 5.2); and the
+//! guard that stops a stage whose state stops being finite.
+
+use crate::kernel::{Integrator, SceneConfig, Simulation};
+use crate::pipeline::state_tables::snapshot_tables;
+use crate::pipeline::tables::Table;
+
+use super::{StageError, StageInput};
+
+/// The tables a dynamic stage needs from upstream; the other state tables are read when there
+/// (a model that a stage already ran continues exactly).
+pub const MODEL_TABLES: &[&str] = &["elements", "divisions", "pore_springs"];
+
+/// The list of table names a stage writes: every state table, then the given ones.
+macro_rules! state_tables_and {
+    ($($name:literal),* $(,)?) => {
+        &[
+            "elements",
+            "divisions",
+            "pore_springs",
+            "contacts",
+            "clock",
+            "neighbour_reference",
+            $($name),*
+        ]
+    };
+}
+pub(crate) use state_tables_and;
+
+/// Every table a model carries from one stage to the next.
+pub const STATE_TABLES: &[&str] = state_tables_and!();
+
+/// Steps between the guard's checks of the state.
+const GUARD_EVERY: u64 = 256;
+
+/// A model being run by a stage, with its elements' group names.
+#[derive(Clone)]
+pub struct Scene {
+    /// The model.
+    pub sim: Simulation,
+    /// Group name of each element (`bottom`, `top`, `left`, `right`, `inner`, ...).
+    pub groups: Vec<String>,
+    /// The stage's name for messages.
+    stage: &'static str,
+}
+
+/// The integration settings of a stage: its resolved `dt` and `integrator`.
+pub fn scene_config(dt: Option<f64>, integrator: Option<&str>) -> Result<SceneConfig, StageError> {
+    let dt = dt.ok_or_else(|| {
+        StageError("dt is not set: give the stage a dt or the pipeline defaults.dt".into())
+    })?;
+    let integrator = match integrator.unwrap_or("verlet") {
+        "verlet" => Integrator::Verlet,
+        "paper" => Integrator::Paper,
+        other => return Err(StageError(format!("unknown integrator '{other}'"))),
+    };
+    let mut config = SceneConfig::new(dt, 0.0);
+    config.integrator = integrator;
+    Ok(config)
+}
+
+impl Scene {
+    /// The model of the stage it needs: continued where it stopped if that stage ran it
+    /// (its clock is there), else a new simulation of its elements and pore springs. The
+    /// neighbour skin is a tenth of the smallest radius.
+    pub fn load(
+        input: &StageInput,
+        mut config: SceneConfig,
+        stage: &'static str,
+    ) -> Result<Scene, StageError> {
+        let mut tables: Vec<Table> = Vec::new();
+        for name in STATE_TABLES {
+            if let Ok(t) = super::upstream_table(input, name) {
+                tables.push(t.clone());
+            }
+        }
+        let has = |tables: &[Table], n: &str| tables.iter().any(|t| t.name == n);
+        if !has(&tables, "pore_springs") {
+            tables.push(crate::pipeline::state_tables::pore_springs_table(
+                &Default::default(),
+            ));
+        }
+        let fresh = !has(&tables, "clock");
+        if fresh {
+            let empty = crate::kernel::Snapshot {
+                elements: Default::default(),
+                pore_springs: Default::default(),
+                materials: Vec::new(),
+                contacts: Default::default(),
+                list_x: Vec::new(),
+                list_z: Vec::new(),
+                step: 0,
+                builds: 0,
+                needs_rebuild: true,
+            };
+            for t in snapshot_tables(&empty, &[]) {
+                if !has(&tables, &t.name) {
+                    tables.push(t);
+                }
+            }
+        }
+        let (snapshot, groups) = crate::pipeline::state_tables::snapshot_from(&tables)
+            .map_err(|e| StageError(format!("{stage}: the model it needs is unreadable: {e}")))?;
+        let smallest = snapshot
+            .elements
+            .radius
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        if !smallest.is_finite() {
+            return Err(StageError(format!("{stage}: the model has no elements")));
+        }
+        config.skin = 0.1 * smallest;
+        let sim = if fresh {
+            Simulation::new(
+                snapshot.elements,
+                snapshot.pore_springs,
+                snapshot.materials,
+                config,
+            )
+        } else {
+            Simulation::resume(snapshot, config)
+        }
+        .map_err(|e| StageError(format!("{stage}: {e}")))?;
+        Ok(Scene { sim, groups, stage })
+    }
+
+    /// The mean rest length of the pore springs, m: the element spacing of a lattice.
+    pub fn spacing(&self) -> f64 {
+        let l = &self.sim.pore_springs.rest_length;
+        l.iter().sum::<f64>() / l.len().max(1) as f64
+    }
+
+    /// The element of group `name` whose centre is nearest to x (ties: the lower index).
+    pub fn nearest_in_group(&self, name: &str, x: f64) -> Option<u32> {
+        let d = |m: u32| (self.sim.elements.x[m as usize] - x).abs();
+        self.group(name)
+            .into_iter()
+            .min_by(|&a, &b| d(a).total_cmp(&d(b)).then(a.cmp(&b)))
+    }
+
+    /// The elements of group `name`, ascending.
+    pub fn group(&self, name: &str) -> Vec<u32> {
+        (0..self.groups.len() as u32)
+            .filter(|&i| self.groups[i as usize] == name)
+            .collect()
+    }
+
+    /// The model's state tables, to hand on.
+    pub fn tables(&self) -> Vec<Table> {
+        let groups: Vec<&str> = self.groups.iter().map(String::as_str).collect();
+        snapshot_tables(&self.sim.snapshot(), &groups)
+    }
+
+    /// One step, then every [`GUARD_EVERY`] steps a check that the state is finite; a stage
+    /// whose state is not stops with the step, the time, the element and the quantity.
+    pub fn step(&mut self) -> Result<u32, StageError> {
+        let report = self.sim.step();
+        if self.sim.step.is_multiple_of(GUARD_EVERY) {
+            self.check_finite()?;
+        }
+        Ok(report.breaks)
+    }
+
+    /// Stops with a diagnosis if any element's position or velocity is not finite.
+    pub fn check_finite(&self) -> Result<(), StageError> {
+        let e = &self.sim.elements;
+        for i in 0..e.len() {
+            for (name, v) in [
+                ("x", e.x[i]),
+                ("z", e.z[i]),
+                ("vx", e.vx[i]),
+                ("vz", e.vz[i]),
+                ("omega", e.omega[i]),
+            ] {
+                if !v.is_finite() {
+                    let bound = self.sim.stability();
+                    return Err(StageError(format!(
+                        "{}: the model blew up: at step {} (t = {:.6} s) element {i} has {name} = \
+                         {v}; the stability bound is {:.4e} s for dt = {:.4e} s. Nothing was \
+                         written to the cache.",
+                        self.stage,
+                        self.sim.step,
+                        self.sim.time,
+                        bound.limit(),
+                        self.sim.config().dt
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How a stage brings its model to rest (paper 4.2, 5.2: "viscous damping ... until the model
+/// comes practically to an at-rest condition", checked with the mean speed of the inner
+/// elements, about 4 mm/s in Figure 5.2.3).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RestParams {
+    /// Global viscous damping eta used to reach rest, 1/s (-eta*m*v on every inner element).
+    pub damping: f64,
+    /// At rest when the inner elements' mean speed is below this, m/s (the paper: 4e-3).
+    pub speed: f64,
+    /// Least time damped, s (the slow modes settle only after the fast ones).
+    pub min_time: f64,
+    /// Most time damped, s: a model not at rest by then fails the stage.
+    pub max_time: f64,
+}
+
+impl RestParams {
+    /// Checks the fields (named `prefix.field` in errors).
+    pub fn check(&self, prefix: &str) -> Result<(), super::ParamError> {
+        super::positive(&format!("{prefix}.damping"), self.damping)?;
+        super::positive(&format!("{prefix}.speed"), self.speed)?;
+        super::positive(&format!("{prefix}.max_time"), self.max_time)?;
+        if !(self.min_time.is_finite() && self.min_time >= 0.0 && self.min_time <= self.max_time) {
+            return Err(super::ParamError::new(
+                &format!("{prefix}.min_time"),
+                format!(
+                    "{} must lie in [0, max_time = {}]",
+                    self.min_time, self.max_time
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Default for RestParams {
+    fn default() -> Self {
+        RestParams {
+            damping: 20.0,
+            speed: 4e-3,
+            min_time: 0.2,
+            max_time: 20.0,
+        }
+    }
+}
+
+/// The decay of motion while a model is damped to rest (the paper's Figures 5.2.3, 5.2.4):
+/// every `every` steps the mean inner speed and the reaction sums of the watched groups.
+#[derive(Clone, Debug, Default)]
+pub struct RestDecay {
+    /// Time since damping started, s.
+    pub time: Vec<f64>,
+    /// Mean speed of the inner elements, m/s.
+    pub mean_speed: Vec<f64>,
+    /// Reaction sums (FX, FZ) of each watched group, per row, N.
+    pub reactions: Vec<Vec<(f64, f64)>>,
+    /// Time it took to come to rest, s.
+    pub rest_time: f64,
+    /// Pore springs that cracked while damping (the model's own crack records, drained).
+    pub cracks: Vec<crate::kernel::BreakEvent>,
+}
+
+/// Damps `scene` to rest with `rest`; records the decay with the reactions of `watch`. Global
+/// damping is switched off again afterwards, and the elements' velocities are left as they are.
+pub fn damp_to_rest(
+    scene: &mut Scene,
+    rest: &RestParams,
+    watch: &[Vec<u32>],
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<RestDecay, StageError> {
+    let dt = scene.sim.config().dt;
+    let mut effects = scene.sim.config().effects;
+    let before = effects;
+    effects.global_damping = true;
+    scene.sim.set_effects(effects);
+    scene.sim.set_global_damping(rest.damping);
+    let max_steps = (rest.max_time / dt).ceil() as u64;
+    let min_steps = (rest.min_time / dt).ceil() as u64;
+    let every = ((1e-3 / dt).round() as u64).max(1);
+    let mut decay = RestDecay::default();
+    let mut k = 0;
+    loop {
+        if k % every == 0 {
+            let speed = scene.sim.mean_free_speed();
+            decay.time.push(k as f64 * dt);
+            decay.mean_speed.push(speed);
+            decay
+                .reactions
+                .push(watch.iter().map(|g| scene.sim.reaction(g)).collect());
+            progress(k.min(max_steps), max_steps);
+            if k >= min_steps && speed < rest.speed {
+                break;
+            }
+        }
+        if k >= max_steps {
+            return Err(StageError(format!(
+                "{}: not at rest after {} s of damping (eta = {} 1/s): mean inner speed {:.3e} \
+                 m/s, the threshold is {:.1e} m/s; raise rest.max_time or rest.damping",
+                scene.stage,
+                rest.max_time,
+                rest.damping,
+                scene.sim.mean_free_speed(),
+                rest.speed
+            )));
+        }
+        scene.step()?;
+        k += 1;
+    }
+    decay.rest_time = k as f64 * dt;
+    decay.cracks = scene.sim.take_break_events();
+    scene.sim.set_effects(before);
+    scene.sim.set_global_damping(0.0);
+    scene.check_finite()?;
+    Ok(decay)
+}
+
+/// The `rest_decay` table: time (s, since damping started), mean_speed (m/s), then
+/// `<group>_fx`, `<group>_fz` (N) for each watched group.
+pub fn rest_decay_table(decay: &RestDecay, names: &[&str]) -> Table {
+    use arrow_array::{ArrayRef, Float64Array, RecordBatch};
+    use arrow_schema::{DataType, Field, Schema};
+    use std::sync::Arc;
+    let mut fields = vec![
+        Field::new("time", DataType::Float64, false),
+        Field::new("mean_speed", DataType::Float64, false),
+    ];
+    let mut columns: Vec<ArrayRef> = vec![
+        Arc::new(Float64Array::from(decay.time.clone())),
+        Arc::new(Float64Array::from(decay.mean_speed.clone())),
+    ];
+    for (g, name) in names.iter().enumerate() {
+        for (axis, pick) in [("fx", 0), ("fz", 1)] {
+            fields.push(Field::new(
+                format!("{name}_{axis}"),
+                DataType::Float64,
+                false,
+            ));
+            columns.push(Arc::new(Float64Array::from_iter_values(
+                decay
+                    .reactions
+                    .iter()
+                    .map(|row| if pick == 0 { row[g].0 } else { row[g].1 }),
+            )));
+        }
+    }
+    let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), columns).expect("schema");
+    Table::new("rest_decay", batch)
+}
+
+/// The largest pore-spring stretch R/L and the largest shear demand |f_ps| - mu*max(f_pn, 0)
+/// (N) over the intact pore springs: the beta and the C at which the first would crack at
+/// this instant (2.4.4, 2.4.5, 2.5.6, 2.5.7), and which springs they are.
+pub fn fracture_demand(sim: &Simulation) -> Demand {
+    use crate::kernel::PoreState;
+    let p = &sim.pore_springs;
+    let e = &sim.elements;
+    let mut d = Demand::default();
+    for k in 0..p.len() {
+        if p.state[k] != PoreState::Intact {
+            continue;
+        }
+        let (i, j) = (p.i[k] as usize, p.j[k] as usize);
+        let (dx, dz) = (e.x[j] - e.x[i], e.z[j] - e.z[i]);
+        let r = dx.hypot(dz);
+        let m = &sim.materials()[e.division[i] as usize];
+        let scale = p.strength_of(k);
+        // the stretch that would crack it, as a beta of the division: R/L = 1 + s*(beta - 1)
+        let stretch = r / p.rest_length[k];
+        let beta = if scale.strain > 0.0 {
+            1.0 + (stretch - 1.0) / scale.strain
+        } else {
+            f64::INFINITY
+        };
+        let (nx, nz) = (dx / r, dz / r);
+        let rotation = e.radius[i] * e.phi[i] + e.radius[j] * e.phi[j] - p.rest_rotation[k];
+        let offset = -p.rest_dx[k] * nz + p.rest_dz[k] * nx + rotation;
+        let shear = m.pore_shear_stiffness * offset;
+        let normal = m.pore_normal_stiffness * (p.rest_length[k] - r);
+        let excess = shear.abs() - m.friction * scale.friction * normal.max(0.0);
+        let cohesion = if scale.cohesion > 0.0 {
+            excess / scale.cohesion
+        } else {
+            f64::INFINITY
+        };
+        if beta > d.beta {
+            d.beta = beta;
+            d.beta_spring = k as u32;
+        }
+        if cohesion > d.cohesion {
+            d.cohesion = cohesion;
+            d.cohesion_spring = k as u32;
+        }
+    }
+    d
+}
+
+/// See [`fracture_demand`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Demand {
+    /// The largest R/L over intact springs, in the division's beta (strength factors undone).
+    pub beta: f64,
+    /// The spring with it.
+    pub beta_spring: u32,
+    /// The largest shear excess over friction, in the division's C, N.
+    pub cohesion: f64,
+    /// The spring with it.
+    pub cohesion_spring: u32,
+}
+
+impl Default for Demand {
+    fn default() -> Self {
+        Demand {
+            beta: f64::NEG_INFINITY,
+            beta_spring: u32::MAX,
+            cohesion: f64::NEG_INFINITY,
+            cohesion_spring: u32::MAX,
+        }
+    }
+}
