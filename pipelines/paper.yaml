@@ -6,8 +6,7 @@
 #   then read results/paper/summary.md (every case beside the paper's figures)
 #
 # Choices the paper leaves open are written here as parameters and explained in README.md,
-# "Where we depart from the paper". The crust experiments of sections 4-5 (compress,
-# shear-box, fracture-by-beta) are not in it yet: only their packing.
+# "Where we depart from the paper".
 pipeline: paper
 seed: 1998
 
@@ -271,11 +270,71 @@ stages:
       - {stage: crack-swarm-weakened, label: "isolated cracks, trigger weakened near them", paper: "bilateral; reactions rise, then drop"}
 
   # Section 4.2, Table 4.2.1: 1,800 inner discs with log-normal radii (eq. 4.2.1) placed
-  # without overlap, in a ring of wall elements and an outer frame of 166 (README: the radii
-  # are scaled so the count fits the 400 x 200 m box).
+  # without overlap, in a ring of 244 wall elements and an outer frame of 166 (README: the
+  # radii are scaled so the count fits the 400 x 200 m box).
   crust:
     kind: packing
     material: crust-rock
     count: 1800
     width: 400
     height: 200
+
+  # Section 4.2: pressed from all sides by conventional DEM (no pore springs) to 400 x 200 m,
+  # the walls then put on restoring springs ("allowed to deflect") and damped to rest.
+  compress:
+    kind: compress
+    needs: crust
+    width: 400
+    height: 200
+    rate: 5.0
+    wall_stiffness: 9.0e8
+    wall_damping: 2.0e6
+
+  # Section 4.2: pore springs set on the compressed assembly (Figure 4.2.4).
+  crust-bonds:
+    kind: bond
+    needs: compress
+
+  # Section 4.3: the box sheared with displacement control, the walls on their springs: the
+  # side walls' anchors moved 40 m up (left) and down (right), the top and bottom walls'
+  # linearly in between (README: the horizontal sense spreads the cracks over the box).
+  shear-box:
+    kind: shear-box
+    needs: crust-bonds
+    displacement: 80.0
+    rate: 20.0
+    direction: vertical
+    stations: [1.0, 2.0, 3.0, 4.0]
+    bin: 0.05
+    event_window: 0.005
+
+  # Section 5.2: the lower support displaced horizontally at a constant rate to 7.5 m, the
+  # side walls following linearly in height (held, they tear 32 pore springs at the bottom
+  # corners), beta held at 1.2 so that nothing breaks (at Table 4.2.2's 1.1 one spring does);
+  # then damped to rest (Figures 5.2.3, 5.2.4).
+  preshear-base:
+    kind: preshear
+    needs: crust-bonds
+    driven: wall_bottom
+    opposite: wall_top
+    displacement: 7.5
+    rate: 2.5
+    end_columns: follow
+    ends: [wall_left, wall_right]
+    beta: 1.2
+
+  # Section 5.2: beta lowered until the first crack (the shared critical stage kind).
+  crust-critical:
+    kind: critical
+    needs: preshear-base
+    apply: [beta]
+
+  # Section 5.3: beta lowered gradually from beta_cr; the base reactions and the horizontal
+  # displacement of elements on seven vertical lines (Figure 5.2.5).
+  fracture-by-beta:
+    kind: fracture-by-beta
+    needs: crust-critical
+    beta_rate: 0.04
+    duration: 2.5
+    lines: [25.0, 80.0, 140.0, 200.0, 260.0, 320.0, 375.0]
+    line_height: 100.0

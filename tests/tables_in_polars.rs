@@ -75,6 +75,7 @@ seed: 3
 defaults: {dt: 1.0e-4}
 materials:
   rock: {preset: paper-table-6-1, c_en: 2.0e6}
+  grain: {preset: paper-table-4-2-2}
 stages:
   fault: {kind: lattice, material: rock, rows: 5, columns: 40, radius: 2.5}
   bonds: {kind: bond, needs: fault}
@@ -103,6 +104,46 @@ stages:
     trigger: [80, 120]
     limits: {duration: 0.1, quiet_time: 0.05}
     watch: [50, 150]
+  grains: {kind: packing, material: grain, count: 150, width: 60, height: 30}
+  pressed:
+    kind: compress
+    dt: 5.0e-5
+    needs: grains
+    width: 60
+    height: 30
+    rate: 5.0
+    wall_stiffness: 9.0e8
+    wall_damping: 2.0e6
+  grain-bonds: {kind: bond, needs: pressed}
+  box:
+    kind: shear-box
+    dt: 5.0e-5
+    needs: grain-bonds
+    displacement: 2.0
+    rate: 10.0
+    stations: [0.1]
+    bin: 0.05
+    event_window: 0.005
+  base:
+    kind: preshear
+    needs: grain-bonds
+    dt: 5.0e-5
+    driven: wall_bottom
+    opposite: wall_top
+    displacement: 1.0
+    rate: 2.5
+    end_columns: follow
+    ends: [wall_left, wall_right]
+    beta: 1.2
+  base-critical: {kind: critical, needs: base, apply: [beta], dt: 5.0e-5}
+  fracture:
+    kind: fracture-by-beta
+    dt: 5.0e-5
+    needs: base-critical
+    beta_rate: 0.1
+    duration: 0.2
+    lines: [10, 30, 50]
+    line_height: 15
   report:
     kind: report
     needs: [cut, pair, swarm]

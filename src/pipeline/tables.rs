@@ -69,6 +69,21 @@ pub fn summary(figures: &[(&str, Figure)]) -> Table {
     Table::new("summary", batch)
 }
 
+/// A table of Float64 columns (name, values), all of one length.
+pub fn float_table(name: &str, columns: Vec<(String, Vec<f64>)>) -> Table {
+    let fields: Vec<Field> = columns
+        .iter()
+        .map(|(n, _)| Field::new(n, DataType::Float64, false))
+        .collect();
+    let arrays: Vec<ArrayRef> = columns
+        .into_iter()
+        .map(|(_, v)| Arc::new(Float64Array::from(v)) as ArrayRef)
+        .collect();
+    let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays)
+        .expect("float columns of one length");
+    Table::new(name, batch)
+}
+
 /// Writes `table` to `path` as Parquet (zstd level 3) with `metadata` as key-value metadata,
 /// and returns the sha256 of the file's bytes (hex).
 pub fn write_parquet(

@@ -16,7 +16,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::scene::{Scene, fracture_demand, scene_config};
+use super::demand::fracture_demand;
+use super::scene::{Scene, scene_config};
 use super::{
     CheckParams, ParamError, StageError, StageInput, StageKind, StageOutput, parse_params,
     positive, resolved,

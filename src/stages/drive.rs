@@ -11,9 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::scene::{
-    RestParams, Scene, damp_to_rest, fracture_demand, rest_decay_table, scene_config,
-};
+use super::demand::fracture_demand;
+use super::scene::{RestParams, Scene, damp_to_rest, rest_decay_table, scene_config};
 use super::{
     CheckParams, ParamError, StageError, StageInput, StageKind, StageOutput, parse_params,
     positive, resolved,
@@ -55,14 +54,25 @@ pub struct DriveParams {
     /// The group opposite the driven one, held fixed (default: `top`).
     #[serde(default = "top")]
     pub opposite: String,
-    /// What the end columns (groups `left` and `right`) do (default: `fixed`).
+    /// What the end columns do (default: `fixed`).
     #[serde(default = "fixed")]
     pub end_columns: EndColumns,
+    /// The end columns' groups (default: `[left, right]`, a lattice's).
+    #[serde(default = "ends")]
+    pub ends: Vec<String>,
     /// Horizontal shortening of the whole model while the driven group moves (default 0):
     /// every support element also moves along x towards the model's middle, by this fraction
     /// of its distance from it (section 7.2: pore springs brought into compression).
     #[serde(default)]
     pub lateral_strain: f64,
+    /// beta set for the drive and handed on (default: the material's). The paper keeps beta
+    /// and C "at a higher value during application of shear displacement so that no cracks
+    /// are produced" (5.2).
+    #[serde(default)]
+    pub beta: Option<f64>,
+    /// C set for the drive and handed on, N (default: the material's).
+    #[serde(default)]
+    pub cohesion: Option<f64>,
     /// How the model is brought to rest afterwards.
     #[serde(default)]
     pub rest: RestParams,
@@ -73,6 +83,9 @@ fn bottom() -> String {
 }
 fn top() -> String {
     "top".into()
+}
+fn ends() -> Vec<String> {
+    vec!["left".into(), "right".into()]
 }
 fn fixed() -> EndColumns {
     EndColumns::Fixed
@@ -87,6 +100,14 @@ impl CheckParams for DriveParams {
             ));
         }
         positive("rate", self.rate)?;
+        if let Some(b) = self.beta
+            && !(b.is_finite() && b > 1.0)
+        {
+            return Err(ParamError::new("beta", format!("{b} must be > 1")));
+        }
+        if let Some(c) = self.cohesion {
+            positive("cohesion", c)?;
+        }
         if !(self.lateral_strain.is_finite() && self.lateral_strain.abs() < 0.5) {
             return Err(ParamError::new(
                 "lateral_strain",
@@ -111,7 +132,10 @@ const FIELDS: &[&str] = &[
     "driven",
     "opposite",
     "end_columns",
+    "ends",
     "lateral_strain",
+    "beta",
+    "cohesion",
     "rest",
 ];
 const WRITES: &[&str] = super::scene::state_tables_and!("forces", "rest_decay", "summary");
@@ -165,6 +189,15 @@ fn drive(
     let config = scene_config(p.dt, p.integrator.as_deref())?;
     let mut scene = Scene::load(input, config, stage)?;
     let dt = config.dt;
+    for d in 0..scene.sim.materials().len() {
+        let mut m = scene.sim.materials()[d];
+        m.critical_strain = p.beta.unwrap_or(m.critical_strain);
+        m.cohesion = p.cohesion.unwrap_or(m.cohesion);
+        scene
+            .sim
+            .set_material(d, m)
+            .map_err(|e| StageError(format!("{stage}: {e}")))?;
+    }
     let driven = scene.group(&p.driven);
     let opposite = scene.group(&p.opposite);
     if driven.is_empty() {
@@ -173,8 +206,7 @@ fn drive(
             p.driven
         )));
     }
-    let mut ends = scene.group("left");
-    ends.extend(scene.group("right"));
+    let ends: Vec<u32> = p.ends.iter().flat_map(|g| scene.group(g)).collect();
     let (z_driven, z_opposite) = (mean_z(&scene, &driven), mean_z(&scene, &opposite));
     // whole steps, the speed adjusted so the displacement is exact
     let steps = (p.displacement.abs() / (p.rate * dt)).ceil().max(1.0) as u64;

@@ -6,9 +6,12 @@
 
 pub mod barrier;
 pub mod bond;
+pub mod compress;
 pub mod crack_swarm;
 pub mod critical;
+pub mod demand;
 pub mod drive;
+pub mod fracture_by_beta;
 pub mod incite;
 pub mod lattice;
 pub mod packing;
@@ -16,6 +19,7 @@ pub mod report;
 pub mod rupture;
 pub mod scene;
 pub mod second_crack;
+pub mod shear_box;
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -62,6 +66,9 @@ pub static REGISTRY: &[StageKind] = &[
     second_crack::KIND,
     crack_swarm::KIND,
     report::KIND,
+    compress::KIND,
+    shear_box::KIND,
+    fracture_by_beta::KIND,
 ];
 
 /// The kind called `name`.

@@ -8,6 +8,9 @@
 //! scale every radius by one factor so that the discs cover `area_fraction` of the box (default
 //! 0.82, a compressed 2D polydisperse assembly); then they are placed in a box enlarged so that
 //! they cover only `loose_fraction` of it, from which the compression stage presses them in.
+//!
+//! Groups: `inner`, `wall_bottom` and `wall_top` (the corners with them), `wall_left`,
+//! `wall_right`, `frame`.
 
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -155,7 +158,7 @@ impl CheckParams for PackingParams {
 /// The `packing` kind.
 pub const KIND: StageKind = StageKind {
     name: "packing",
-    version: 1,
+    version: 2,
     uses_seed: true,
     reads: &[],
     writes: &["elements", "divisions", "summary"],
@@ -280,31 +283,35 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         e.push(x, z, r, 0, &material, Motion::Free);
         groups.push("inner");
     }
-    // Walls: touching discs along the four sides, just outside the placement box.
-    let rw = p.wall_radius;
+    // Walls: touching discs along the four sides, just outside the placement box, enlarged with
+    // it: the compression shrinks the ring about its centre to wall_radius, touching, around
+    // width x height (240 walls for the paper's box).
+    let rw = p.wall_radius * enlarge;
     let (nx, nz) = (
-        (w / (2.0 * rw)).ceil() as usize + 1,
-        (h / (2.0 * rw)).ceil() as usize + 1,
+        (w / (2.0 * rw)).round() as usize + 1,
+        (h / (2.0 * rw)).round() as usize + 1,
     );
     let walls_before = e.len();
+    let step_x = (w + 2.0 * rw) / nx as f64;
+    let step_z = (h + 2.0 * rw) / nz as f64;
     for i in 0..=nx {
-        let x = -rw + i as f64 * 2.0 * rw;
-        for z in [-rw, h + rw] {
+        let x = -rw + i as f64 * step_x;
+        for (z, side) in [(-rw, "wall_bottom"), (h + rw, "wall_top")] {
             e.push(x, z, rw, 0, &material, Motion::FIXED);
-            groups.push("wall");
+            groups.push(side);
         }
     }
     for j in 1..nz {
-        let z = -rw + j as f64 * 2.0 * rw;
-        for x in [-rw, -rw + nx as f64 * 2.0 * rw] {
+        let z = -rw + j as f64 * step_z;
+        for (x, side) in [(-rw, "wall_left"), (w + rw, "wall_right")] {
             e.push(x, z, rw, 0, &material, Motion::FIXED);
-            groups.push("wall");
+            groups.push(side);
         }
     }
     let walls = e.len() - walls_before;
     // Frame: evenly along a rectangle two wall diameters further out.
     let (x0, z0) = (-5.0 * rw, -5.0 * rw);
-    let (fw, fh) = (nx as f64 * 2.0 * rw + 8.0 * rw, h + 8.0 * rw);
+    let (fw, fh) = (w + 10.0 * rw, h + 10.0 * rw);
     let perimeter = 2.0 * (fw + fh);
     for f in 0..p.frame_count {
         let s = perimeter * f as f64 / p.frame_count as f64;
@@ -317,7 +324,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         } else {
             (x0, z0 + fh - (s - 2.0 * fw - fh))
         };
-        e.push(x, z, rw, 0, &material, Motion::FIXED);
+        e.push(x, z, p.wall_radius, 0, &material, Motion::FIXED);
         groups.push("frame");
     }
     let n = placed.len() as f64;
