@@ -6,6 +6,7 @@
 
 pub mod analysis;
 pub mod cli;
+pub mod golden;
 pub mod kernel;
 pub mod pipeline;
 pub mod stages;

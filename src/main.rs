@@ -84,6 +84,11 @@ enum Command {
         #[arg(long)]
         dry_run: bool,
     },
+    /// Compares a pipeline's figures with its golden files, or rewrites them on purpose.
+    Golden {
+        #[command(subcommand)]
+        action: GoldenAction,
+    },
     /// Stability bound of the paper's section-6 fault model (Table 6.1) for a time step.
     Timestep {
         /// Rows of the square lattice.
@@ -99,6 +104,39 @@ enum Command {
         #[arg(long, value_enum, default_value_t = IntegratorArg::Verlet)]
         integrator: IntegratorArg,
     },
+}
+
+#[derive(Subcommand)]
+enum GoldenAction {
+    /// Runs the pipeline (from the cache where it can), compares, prints a table; exit 1 on
+    /// any failure.
+    Check {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        #[command(flatten)]
+        options: GoldenOptions,
+    },
+    /// Runs the pipeline and rewrites the golden values, keeping tolerances and reasons, and
+    /// shows every figure that moved.
+    Update {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        #[command(flatten)]
+        options: GoldenOptions,
+    },
+}
+
+#[derive(clap::Args)]
+struct GoldenOptions {
+    /// The folder of golden files.
+    #[arg(long, default_value = "golden")]
+    golden: PathBuf,
+    /// Threads of the shared rayon pool (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Cache directory (default: $EDEM_PIPE_CACHE, else .edem-pipe/ beside the pipeline).
+    #[arg(long)]
+    cache: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -163,6 +201,19 @@ fn main() -> ExitCode {
             cache,
             dry_run,
         } => cli::gc::gc(&pipelines, cache.as_deref(), dry_run),
+        Command::Golden { action } => {
+            let (pipeline, options, update) = match action {
+                GoldenAction::Check { pipeline, options } => (pipeline, options, false),
+                GoldenAction::Update { pipeline, options } => (pipeline, options, true),
+            };
+            cli::golden::golden(&cli::golden::GoldenArgs {
+                pipeline,
+                golden: options.golden,
+                cache: options.cache,
+                threads: threads(options.threads),
+                update,
+            })
+        }
         Command::Timestep {
             rows,
             columns,

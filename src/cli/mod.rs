@@ -2,6 +2,7 @@
 
 pub mod dag;
 pub mod gc;
+pub mod golden;
 pub mod progress;
 pub mod run;
 pub mod show;

@@ -425,7 +425,6 @@ fn write_object(
     let stage = &pipeline.stages[s];
     let params_text = super::fingerprint::canonical(&stage.params);
     let metadata = [
-        ("edem_pipe.stage_key", key.to_string()),
         ("edem_pipe.kind", stage.kind.name.to_string()),
         ("edem_pipe.params", params_text),
     ];
