@@ -9,7 +9,7 @@ use std::sync::OnceLock;
 
 use edem_pipe::golden::check::golden_files;
 use edem_pipe::golden::file::Value;
-use support::{Project, Run};
+use support::{Project, Run, copy_dir};
 
 const PAPER: &str = include_str!("../pipelines/paper.yaml");
 
@@ -41,18 +41,6 @@ fn failing(r: &Run) -> Vec<String> {
         .filter(|l| l.ends_with("FAIL") && !l.contains("figures in"))
         .filter_map(|l| l.split_whitespace().next().map(String::from))
         .collect()
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap().flatten() {
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else if e.file_type().unwrap().is_file() {
-            std::fs::copy(e.path(), &target).unwrap();
-        }
-    }
 }
 
 #[test]

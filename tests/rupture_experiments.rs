@@ -5,12 +5,11 @@
 
 mod support;
 
-use std::path::Path;
 use std::sync::OnceLock;
 
 use edem_pipe::pipeline::tables::{Table, read_parquet};
 use edem_pipe::stages::report::{number, text};
-use support::Project;
+use support::{Project, copy_dir};
 
 const PAPER: &str = include_str!("../pipelines/paper.yaml");
 
@@ -165,18 +164,6 @@ fn the_summary_table_lists_every_case_beside_the_paper() {
     assert!(md.contains("| 2.76 |"));
     let cases = table(paper(), "report", "cases");
     assert_eq!(cases.batch.num_rows(), 15);
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap().flatten() {
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else if e.file_type().unwrap().is_file() {
-            std::fs::copy(e.path(), &target).unwrap();
-        }
-    }
 }
 
 #[test]

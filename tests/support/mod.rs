@@ -133,6 +133,19 @@ impl Drop for Project {
     }
 }
 
+/// Copies a directory tree (a project's cache, for tests that start from another's run).
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else if e.file_type().unwrap().is_file() {
+            std::fs::copy(e.path(), &target).unwrap();
+        }
+    }
+}
+
 /// The three-stage pipeline of the incremental tests.
 pub const DEMO: &str = "\
 pipeline: demo
