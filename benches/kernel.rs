@@ -34,6 +34,10 @@ fn main() {
 const CASES: &[(&str, usize, usize, u64)] = &[("P", 5, 300, 20_000), ("S", 250, 400, 2_000)];
 
 fn scene(rows: usize, columns: usize, effects: Effects) -> Simulation {
+    scene_with(rows, columns, effects, false)
+}
+
+fn scene_with(rows: usize, columns: usize, effects: Effects, ledger: bool) -> Simulation {
     let m = Material::paper_table_6_1();
     let supports = LatticeSupports {
         bottom_row: true,
@@ -47,6 +51,7 @@ fn scene(rows: usize, columns: usize, effects: Effects) -> Simulation {
     let pores = PoreSpringSet::bond(&lattice.elements, &[m]);
     let mut config = SceneConfig::new(1e-4, 0.25);
     config.effects = effects;
+    config.energy_ledger = ledger;
     Simulation::new(lattice.elements, pores, vec![m], config).expect("benchmark scene is valid")
 }
 
@@ -57,6 +62,7 @@ fn run_case(
     columns: usize,
     steps: u64,
     fx: Effects,
+    ledger: bool,
 ) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -64,7 +70,7 @@ fn run_case(
         .unwrap();
     bencher
         .counter(ItemsCount::new(rows as u64 * columns as u64 * steps))
-        .with_inputs(|| scene(rows, columns, fx))
+        .with_inputs(|| scene_with(rows, columns, fx, ledger))
         .bench_local_values(|mut sim| {
             pool.install(|| black_box(sim.run(steps)));
             sim
@@ -75,13 +81,13 @@ fn run_case(
 /// rotation).
 #[divan::bench(args = [1, 2], sample_count = 5, sample_size = 1)]
 fn case_p(bencher: Bencher, threads: usize) {
-    run_case(bencher, threads, 5, 300, 20_000, Effects::default());
+    run_case(bencher, threads, 5, 300, 20_000, Effects::default(), false);
 }
 
 /// Case S, all effects.
 #[divan::bench(args = [1, 2], sample_count = 3, sample_size = 1)]
 fn case_s(bencher: Bencher, threads: usize) {
-    run_case(bencher, threads, 250, 400, 2_000, Effects::default());
+    run_case(bencher, threads, 250, 400, 2_000, Effects::default(), false);
 }
 
 /// What each effect costs: case P on one thread with one effect switched off.
@@ -104,5 +110,11 @@ fn effect_cost_case_p(bencher: Bencher, variant: &str) {
         "none" => fx = Effects::NONE,
         _ => {}
     }
-    run_case(bencher, 1, 5, 300, 20_000, fx);
+    run_case(bencher, 1, 5, 300, 20_000, fx, false);
+}
+
+/// What the energy ledger costs: case P on one thread without and with it (the stages keep it).
+#[divan::bench(args = [false, true], sample_count = 3, sample_size = 1)]
+fn energy_ledger_case_p(bencher: Bencher, ledger: bool) {
+    run_case(bencher, 1, 5, 300, 20_000, Effects::default(), ledger);
 }

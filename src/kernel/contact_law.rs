@@ -12,6 +12,7 @@
 //! does not restore); we keep (2.2.4b) and apply the restoring sign. See README.md, "Where we
 //! depart from the paper".
 
+use super::energy::{PairEnergy, sliding_loss};
 use super::material::ContactConstants;
 
 /// Distance, direction and the relative displacement increments of one pair, computed once and
@@ -78,15 +79,21 @@ impl PairGeometry {
 ///   dashpot dropped while sliding (2.2.11b, c).
 ///
 /// `FRICTION` false leaves out the whole tangential response, `DASHPOT` false both dashpots.
+/// `ENERGY` true adds the contact's strain and what it dissipated in this step to `energy`
+/// (see `energy.rs`); false leaves `energy` untouched at no cost.
 #[inline(always)]
-pub fn element_contact<const FRICTION: bool, const DASHPOT: bool>(
+pub fn element_contact<const FRICTION: bool, const DASHPOT: bool, const ENERGY: bool>(
     geometry: &PairGeometry,
     overlap: f64,
     constants: &ContactConstants,
     rate: f64,
     shear_history: &mut f64,
+    energy: &mut PairEnergy,
 ) -> (f64, f64) {
     if overlap < 0.0 {
+        if ENERGY && FRICTION {
+            energy.friction += spring_energy(*shear_history, constants.shear_stiffness);
+        }
         *shear_history = 0.0;
         return (0.0, 0.0);
     }
@@ -96,21 +103,53 @@ pub fn element_contact<const FRICTION: bool, const DASHPOT: bool>(
     } else {
         elastic_normal
     };
+    if ENERGY {
+        energy.element_strain += 0.5 * elastic_normal * overlap;
+        if DASHPOT {
+            let f = constants.normal_damping * geometry.approach * rate;
+            energy.dashpot(f, 0.0, geometry.approach, 0.0);
+        }
+    }
     if !FRICTION {
         return (normal, 0.0);
     }
     let mut elastic_shear = *shear_history + constants.shear_stiffness * geometry.slip;
     let limit = constants.friction * elastic_normal;
     let shear = if elastic_shear.abs() > limit {
+        if ENERGY {
+            energy.friction += sliding_loss(
+                *shear_history,
+                elastic_shear,
+                limit,
+                constants.shear_stiffness,
+            );
+        }
         elastic_shear = limit.copysign(elastic_shear); // (2.2.11b)
         elastic_shear // (2.2.11c): no dashpot while sliding
     } else if DASHPOT {
-        elastic_shear + constants.shear_damping * geometry.slip * rate
+        let f = constants.shear_damping * geometry.slip * rate;
+        if ENERGY {
+            energy.dashpot(0.0, f, 0.0, geometry.slip);
+        }
+        elastic_shear + f
     } else {
         elastic_shear
     };
+    if ENERGY {
+        energy.element_strain += spring_energy(elastic_shear, constants.shear_stiffness);
+    }
     *shear_history = elastic_shear;
     (normal, shear)
+}
+
+/// f^2/(2k), the energy of a spring of stiffness k carrying f (0 for k = 0).
+#[inline(always)]
+pub fn spring_energy(force: f64, stiffness: f64) -> f64 {
+    if stiffness > 0.0 {
+        0.5 * force * force / stiffness
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]
@@ -130,7 +169,14 @@ mod tests {
         let g = PairGeometry::new(3.0, 0.0, 0.0, 0.0, 0.0);
         let mut h = 7.0;
         assert_eq!(
-            element_contact::<true, true>(&g, -0.01, &C, 1e4, &mut h),
+            element_contact::<true, true, false>(
+                &g,
+                -0.01,
+                &C,
+                1e4,
+                &mut h,
+                &mut PairEnergy::default()
+            ),
             (0.0, 0.0)
         );
         assert_eq!(h, 0.0);
@@ -140,7 +186,14 @@ mod tests {
     fn shear_is_capped_by_coulomb_and_the_dashpot_dropped() {
         let g = PairGeometry::new(2.0, 0.0, 0.0, 0.01, 0.0); // slip 0.01 m along +t
         let mut h = 0.0;
-        let (n, s) = element_contact::<true, true>(&g, 1e-3, &C, 1e4, &mut h);
+        let (n, s) = element_contact::<true, true, false>(
+            &g,
+            1e-3,
+            &C,
+            1e4,
+            &mut h,
+            &mut PairEnergy::default(),
+        );
         assert_eq!(n, 1e8 * 1e-3);
         assert_eq!(s, 0.5 * 1e5);
         assert_eq!(h, 0.5 * 1e5);

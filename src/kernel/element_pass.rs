@@ -5,6 +5,7 @@
 use rayon::prelude::*;
 
 use super::elements::{ElementSet, Motion};
+use super::energy::ElementEnergy;
 use super::integrators::Integrator;
 use super::neighbours::GatherList;
 use super::pair_pass::chunk_len;
@@ -32,16 +33,19 @@ pub struct ElementInputs<'a> {
 
 /// Sums, integrates, and returns the largest squared displacement since the last neighbour
 /// build. `force` receives each element's pair resultant [FX, FZ, M] (the reactions, without
-/// body forces).
+/// body forces). `ENERGY` true writes each element's share of the ledger to `energy` (see
+/// `energy.rs`).
 pub fn element_pass<
     const PAPER: bool,
     const ROT: bool,
     const GRAVITY: bool,
     const DAMPING: bool,
+    const ENERGY: bool,
 >(
     input: &ElementInputs,
     elements: &mut ElementSet,
     force: &mut [[f64; 3]],
+    energy: &mut [ElementEnergy],
 ) -> f64 {
     let ElementSet {
         x,
@@ -81,11 +85,15 @@ pub fn element_pass<
         step_dphi.par_chunks_mut(c),
         motion.par_chunks_mut(c),
         force.par_chunks_mut(c),
+        energy.par_chunks_mut(c),
     )
         .into_par_iter()
         .enumerate()
         .map(
-            |(chunk, (xs, zs, phis, vxs, vzs, omegas, sdxs, sdzs, sdphis, motions, forces))| {
+            |(
+                chunk,
+                (xs, zs, phis, vxs, vzs, omegas, sdxs, sdzs, sdphis, motions, forces, energies),
+            )| {
                 let mut moved = 0.0f64;
                 let n = xs.len();
                 let lengths = [zs.len(), phis.len(), vxs.len(), vzs.len(), omegas.len()];
@@ -95,6 +103,7 @@ pub fn element_pass<
                     sdphis.len(),
                     motions.len(),
                     forces.len(),
+                    energies.len(),
                 ];
                 // Equal lengths, checked once, let the compiler drop the per-element checks.
                 assert!(lengths.iter().chain(&more).all(|&l| l == n));
@@ -119,8 +128,18 @@ pub fn element_pass<
                         moment += f[2];
                     }
                     *force = [fx, fz, moment];
+                    // The ledger's view of the step before it is taken.
+                    let (vx_old, vz_old, omega_old) = (*vx, *vz, *omega);
+                    let (sdx_old, sdz_old, sdphi_old) = (*sdx, *sdz, *sdphi);
+                    let mut share = ElementEnergy::default();
                     match motion {
                         Motion::Prescribed { vx: px, vz: pz } => {
+                            if ENERGY {
+                                // The support pushes the model with -F (the reaction F is the
+                                // model's force on it), over the trapezoidal displacement.
+                                share.before.support_work = -0.5 * (fx * sdx_old + fz * sdz_old);
+                                share.after.support_work = -0.5 * (fx * *px + fz * *pz) * dt;
+                            }
                             *vx = *px;
                             *vz = *pz;
                             *omega = 0.0;
@@ -129,9 +148,19 @@ pub fn element_pass<
                             *sdphi = 0.0;
                         }
                         Motion::Free | Motion::Anchored(_) => {
+                            let mut anchor_damping = (0.0, 0.0, 0.0, 0.0);
                             if let Motion::Anchored(a) = motion {
-                                fx -= a.stiffness * (*x - a.x) + a.damping * (*vx - a.vx);
-                                fz -= a.stiffness * (*z - a.z) + a.damping * (*vz - a.vz);
+                                let (ux, uz) = (*x - a.x, *z - a.z);
+                                let (cx, cz) = (a.damping * (*vx - a.vx), a.damping * (*vz - a.vz));
+                                fx -= a.stiffness * ux + cx;
+                                fz -= a.stiffness * uz + cz;
+                                if ENERGY {
+                                    share.anchor_strain = 0.5 * a.stiffness * (ux * ux + uz * uz);
+                                    let w = -0.5 * a.stiffness * (ux * a.vx + uz * a.vz) * dt;
+                                    share.before.anchor_work = w;
+                                    share.after.anchor_work = w;
+                                    anchor_damping = (cx, cz, a.vx, a.vz);
+                                }
                                 a.x += a.vx * dt;
                                 a.z += a.vz * dt;
                             }
@@ -151,7 +180,48 @@ pub fn element_pass<
                                 *omega = w;
                                 *sdphi = d;
                             }
+                            if ENERGY {
+                                if GRAVITY {
+                                    let w = -0.5 * m * input.gravity;
+                                    share.before.gravity_work = w * sdz_old;
+                                    share.after.gravity_work = w * *sdz;
+                                }
+                                // A damping force F_d now, over half the last displacement and
+                                // half the next.
+                                let (mut dfx, mut dfz, mut dm) = (0.0, 0.0, 0.0);
+                                if DAMPING {
+                                    // -eta*m*v_mean (leapfrog), -eta*m*v_old (paper)
+                                    let (dx, dz, dw) = if PAPER {
+                                        (vx_old, vz_old, omega_old)
+                                    } else {
+                                        (
+                                            0.5 * (vx_old + *vx),
+                                            0.5 * (vz_old + *vz),
+                                            0.5 * (omega_old + *omega),
+                                        )
+                                    };
+                                    let i_rot = if ROT { inertia[l] } else { 0.0 };
+                                    (dfx, dfz, dm) = (eta * m * dx, eta * m * dz, eta * i_rot * dw);
+                                }
+                                let (cx, cz, avx, avz) = anchor_damping;
+                                let half = |ux: f64, uz: f64, uphi: f64| {
+                                    0.5 * (dfx * ux
+                                        + dfz * uz
+                                        + dm * uphi
+                                        + cx * (ux - avx * dt)
+                                        + cz * (uz - avz * dt))
+                                };
+                                share.before.damping = half(sdx_old, sdz_old, sdphi_old);
+                                share.after.damping = half(*sdx, *sdz, *sdphi);
+                                share.kinetic = 0.5 * m * (vx_old * *vx + vz_old * *vz);
+                                if ROT {
+                                    share.rotational = 0.5 * inertia[l] * omega_old * *omega;
+                                }
+                            }
                         }
+                    }
+                    if ENERGY {
+                        energies[l] = share;
                     }
                     // (2.3.5)
                     *x += *sdx;

@@ -6,6 +6,8 @@ pub mod contact_law;
 pub mod effects;
 pub mod element_pass;
 pub mod elements;
+pub mod energy;
+pub mod guards;
 pub mod integrators;
 pub mod lattice;
 pub mod material;
@@ -19,6 +21,8 @@ pub mod timestep;
 
 pub use effects::Effects;
 pub use elements::{Anchor, ElementSet, Motion};
+pub use energy::EnergyLedger;
+pub use guards::{Guard, GuardLimits, GuardTrip};
 pub use integrators::Integrator;
 pub use lattice::{Lattice, LatticeSupports, square_lattice};
 pub use material::{ContactConstants, Material, Strength, WaveSpeedMaterial};

@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use super::contact_law::{PairGeometry, element_contact};
 use super::elements::ElementSet;
+use super::energy::PairEnergy;
 use super::material::ContactConstants;
 use super::neighbours::ContactList;
 use super::pore_law::{PoreConstants, pore_spring, shear_offset};
@@ -156,11 +157,13 @@ pub fn bond_pass<
     const PORE: bool,
     const PORE_DASHPOT: bool,
     const ROT: bool,
+    const ENERGY: bool,
 >(
     input: &PairInputs,
     rest: &[BondRest],
     pores: &mut PoreSpringSet,
     out: &mut [[f64; 3]],
+    energy: &mut [PairEnergy],
 ) -> u32 {
     let PoreSpringSet {
         state,
@@ -186,13 +189,25 @@ pub fn bond_pass<
         cracked_shear_force.par_chunks_mut(c),
         contact_shear_force.par_chunks_mut(c),
         out.par_chunks_mut(2 * c),
+        energy.par_chunks_mut(c),
     )
         .into_par_iter()
         .enumerate()
         .map(
             |(
                 chunk,
-                (rest, state, cause, at, break_normal, break_shear, cracked, contact_shear, out),
+                (
+                    rest,
+                    state,
+                    cause,
+                    at,
+                    break_normal,
+                    break_shear,
+                    cracked,
+                    contact_shear,
+                    out,
+                    energy,
+                ),
             )| {
                 let mut broke = 0;
                 let rows = rest
@@ -201,19 +216,29 @@ pub fn bond_pass<
                     .zip(cracked.iter_mut())
                     .zip(contact_shear.iter_mut())
                     .zip(out.chunks_exact_mut(2))
+                    .zip(energy.iter_mut())
                     .enumerate();
-                for (local, ((((bond, state), cracked), contact_shear), out)) in rows {
+                for (local, (((((bond, state), cracked), contact_shear), out), energy)) in rows {
                     let (a, b) = (&kin[bond.i as usize], &kin[bond.j as usize]);
                     let g = geometry::<ROT>(a, b);
                     let division = a.division as usize;
                     let contact = &input.contact_table[division * input.divisions + division];
-                    let (mut normal, mut shear) = element_contact::<FRICTION, CONTACT_DASHPOT>(
-                        &g,
-                        a.radius + b.radius - g.distance,
-                        contact,
-                        input.rate,
-                        contact_shear,
-                    );
+                    if ENERGY {
+                        *energy = PairEnergy {
+                            nx: g.nx,
+                            nz: g.nz,
+                            ..PairEnergy::default()
+                        };
+                    }
+                    let (mut normal, mut shear) =
+                        element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
+                            &g,
+                            a.radius + b.radius - g.distance,
+                            contact,
+                            input.rate,
+                            contact_shear,
+                            energy,
+                        );
                     if PORE {
                         let rotation = if ROT {
                             a.r_phi + b.r_phi - bond.rotation
@@ -229,7 +254,7 @@ pub fn bond_pass<
                             scaled = strength[chunk * c + local].apply(base);
                             &scaled
                         };
-                        let response = pore_spring::<PORE_DASHPOT>(
+                        let response = pore_spring::<PORE_DASHPOT, ENERGY>(
                             &g,
                             bond.length,
                             offset,
@@ -237,6 +262,7 @@ pub fn bond_pass<
                             input.rate,
                             state,
                             cracked,
+                            energy,
                         );
                         normal += response.normal;
                         shear += response.shear;
@@ -257,10 +283,16 @@ pub fn bond_pass<
 }
 
 /// Contact candidates without a pore spring. Writes the half-slots `out[2c]`, `out[2c + 1]`.
-pub fn contact_pass<const FRICTION: bool, const CONTACT_DASHPOT: bool, const ROT: bool>(
+pub fn contact_pass<
+    const FRICTION: bool,
+    const CONTACT_DASHPOT: bool,
+    const ROT: bool,
+    const ENERGY: bool,
+>(
     input: &PairInputs,
     contacts: &mut ContactList,
     out: &mut [[f64; 3]],
+    energy: &mut [PairEnergy],
 ) {
     let ContactList {
         i: ci,
@@ -274,24 +306,34 @@ pub fn contact_pass<const FRICTION: bool, const CONTACT_DASHPOT: bool, const ROT
         cj.par_chunks(c),
         shear_force.par_chunks_mut(c),
         out.par_chunks_mut(2 * c),
+        energy.par_chunks_mut(c),
     )
         .into_par_iter()
-        .for_each(|(ci, cj, history, out)| {
+        .for_each(|(ci, cj, history, out, energy)| {
             let rows = ci
                 .iter()
                 .zip(cj)
                 .zip(history.iter_mut())
-                .zip(out.chunks_exact_mut(2));
-            for (((&i, &j), history), out) in rows {
+                .zip(out.chunks_exact_mut(2))
+                .zip(energy.iter_mut());
+            for ((((&i, &j), history), out), energy) in rows {
                 let (a, b) = (&kin[i as usize], &kin[j as usize]);
                 let g = geometry::<ROT>(a, b);
                 let table = a.division as usize * input.divisions + b.division as usize;
-                let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT>(
+                if ENERGY {
+                    *energy = PairEnergy {
+                        nx: g.nx,
+                        nz: g.nz,
+                        ..PairEnergy::default()
+                    };
+                }
+                let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
                     &g,
                     a.radius + b.radius - g.distance,
                     &input.contact_table[table],
                     input.rate,
                     history,
+                    energy,
                 );
                 write_halves(out, g.resultants(normal, shear, a.radius, b.radius));
             }

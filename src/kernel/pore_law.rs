@@ -13,7 +13,8 @@
 //! as friction: incremental, capped at mu*f_pn with the dashpot dropped while sliding, like an
 //! element contact (2.4.2). Never tension.
 
-use super::contact_law::PairGeometry;
+use super::contact_law::{PairGeometry, spring_energy};
+use super::energy::{PairEnergy, sliding_loss};
 use super::material::Material;
 use super::pore_springs::{BreakCause, PoreState};
 
@@ -65,9 +66,11 @@ pub struct PoreResponse {
 
 /// One step of a pore spring. `rest_length` is L, `offset` the signed tangential offset c'_s of
 /// (2.5.3) (used while intact), `state` and `cracked_shear` its state and frictional history,
-/// `rate` 1/dt.
+/// `rate` 1/dt. `ENERGY` true adds its strain and what it dissipated or released in this step
+/// to `energy` (see `energy.rs`).
 #[inline(always)]
-pub fn pore_spring<const DASHPOT: bool>(
+#[allow(clippy::too_many_arguments)]
+pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
     geometry: &PairGeometry,
     rest_length: f64,
     offset: f64,
@@ -75,12 +78,16 @@ pub fn pore_spring<const DASHPOT: bool>(
     rate: f64,
     state: &mut PoreState,
     cracked_shear: &mut f64,
+    energy: &mut PairEnergy,
 ) -> PoreResponse {
     let r = geometry.distance;
-    let elastic_normal = constants.normal_stiffness * (rest_length - r); // (2.5.1, 2.5.4)
+    let stretch = rest_length - r;
+    let elastic_normal = constants.normal_stiffness * stretch; // (2.5.1, 2.5.4)
+    let normal_strain = 0.5 * elastic_normal * stretch;
     let mut broke = None;
     if *state == PoreState::Intact {
         let elastic_shear = constants.shear_stiffness * offset; // (2.5.5)
+        let intact_strain = normal_strain + 0.5 * elastic_shear * offset;
         let limit = if elastic_normal > 0.0 {
             constants.cohesion + constants.friction * elastic_normal // (2.4.5, 2.5.6)
         } else {
@@ -90,23 +97,40 @@ pub fn pore_spring<const DASHPOT: bool>(
             broke = Some((BreakCause::Tension, elastic_normal, elastic_shear)); // (2.4.4)
             *state = PoreState::Cracked;
             *cracked_shear = 0.0;
+            if ENERGY {
+                energy.released += intact_strain;
+            }
         } else if elastic_shear.abs() > limit {
             broke = Some((BreakCause::Shear, elastic_normal, elastic_shear));
             *state = PoreState::Cracked;
             // "the force acting tangentially on the pore-spring becomes tau_c" (2.4.2.2)
             let tau_c = limit.copysign(elastic_shear);
             *cracked_shear = tau_c;
+            if ENERGY {
+                let after = if elastic_normal > 0.0 {
+                    normal_strain
+                } else {
+                    0.0
+                } + spring_energy(tau_c, constants.shear_stiffness);
+                energy.pore_strain += after;
+                energy.released += intact_strain - after;
+            }
             return PoreResponse {
                 normal: elastic_normal.max(0.0),
                 shear: tau_c,
                 broke,
             };
         } else {
+            if ENERGY {
+                energy.pore_strain += intact_strain;
+            }
             let (normal, shear) = if DASHPOT {
-                (
-                    elastic_normal + constants.normal_damping * geometry.approach * rate,
-                    elastic_shear + constants.shear_damping * geometry.slip * rate,
-                )
+                let fn_ = constants.normal_damping * geometry.approach * rate;
+                let fs = constants.shear_damping * geometry.slip * rate;
+                if ENERGY {
+                    energy.dashpot(fn_, fs, geometry.approach, geometry.slip);
+                }
+                (elastic_normal + fn_, elastic_shear + fs)
             } else {
                 (elastic_normal, elastic_shear)
             };
@@ -119,6 +143,9 @@ pub fn pore_spring<const DASHPOT: bool>(
     }
     // State 2: compression only, friction under compression (2.4.2).
     if elastic_normal <= 0.0 {
+        if ENERGY {
+            energy.friction += spring_energy(*cracked_shear, constants.shear_stiffness);
+        }
         *cracked_shear = 0.0;
         return PoreResponse {
             normal: 0.0,
@@ -130,19 +157,32 @@ pub fn pore_spring<const DASHPOT: bool>(
     let limit = constants.friction * elastic_normal;
     let sliding = elastic_shear.abs() > limit;
     if sliding {
+        if ENERGY {
+            energy.friction += sliding_loss(
+                *cracked_shear,
+                elastic_shear,
+                limit,
+                constants.shear_stiffness,
+            );
+        }
         elastic_shear = limit.copysign(elastic_shear);
     }
     *cracked_shear = elastic_shear;
+    if ENERGY {
+        energy.pore_strain +=
+            normal_strain + spring_energy(elastic_shear, constants.shear_stiffness);
+    }
     let (normal, shear) = if DASHPOT {
         let shear_dashpot = if sliding {
             0.0
         } else {
             constants.shear_damping * geometry.slip * rate
         };
-        (
-            elastic_normal + constants.normal_damping * geometry.approach * rate,
-            elastic_shear + shear_dashpot,
-        )
+        let fn_ = constants.normal_damping * geometry.approach * rate;
+        if ENERGY {
+            energy.dashpot(fn_, shear_dashpot, geometry.approach, geometry.slip);
+        }
+        (elastic_normal + fn_, elastic_shear + shear_dashpot)
     } else {
         (elastic_normal, elastic_shear)
     };
@@ -180,13 +220,18 @@ mod tests {
         PairGeometry::new(distance, 0.0, 0.0, 0.0, 0.0)
     }
 
+    /// One step of a spring of rest length 2 m under `P` at dt = 1e-4 s.
+    fn step(g: &PairGeometry, offset: f64, s: &mut PoreState, h: &mut f64) -> PoreResponse {
+        pore_spring::<false, false>(g, 2.0, offset, &P, 1e4, s, h, &mut PairEnergy::default())
+    }
+
     #[test]
     fn intact_spring_pulls_in_tension_and_cracks_at_beta_l() {
         let (mut s, mut h) = (PoreState::Intact, 0.0);
-        let r = pore_spring::<false>(&at(2.1), 2.0, 0.0, &P, 1e4, &mut s, &mut h);
+        let r = step(&at(2.1), 0.0, &mut s, &mut h);
         assert!((r.normal + 1e7).abs() < 1e-3);
         assert!(r.broke.is_none());
-        let r = pore_spring::<false>(&at(2.2), 2.0, 0.0, &P, 1e4, &mut s, &mut h);
+        let r = step(&at(2.2), 0.0, &mut s, &mut h);
         assert_eq!(r.broke.map(|b| b.0), Some(BreakCause::Tension));
         assert_eq!((r.normal, s), (0.0, PoreState::Cracked));
     }
@@ -195,7 +240,7 @@ mod tests {
     fn shear_cracks_above_cohesion_plus_friction_and_becomes_tau_c() {
         let (mut s, mut h) = (PoreState::Intact, 0.0);
         // compression 1e8*0.01 = 1e6 N: limit 1e5 + 0.5e6 = 6e5 N; offset 7e-3 m gives 7e5 N.
-        let r = pore_spring::<false>(&at(1.99), 2.0, 7e-3, &P, 1e4, &mut s, &mut h);
+        let r = step(&at(1.99), 7e-3, &mut s, &mut h);
         let (cause, fpn, fps) = r.broke.unwrap();
         assert_eq!(cause, BreakCause::Shear);
         assert!((fpn - 1e6).abs() < 1e-6 && (fps - 7e5).abs() < 1e-6);
@@ -205,9 +250,9 @@ mod tests {
     #[test]
     fn cracked_spring_carries_compression_but_never_tension() {
         let (mut s, mut h) = (PoreState::Cracked, 0.0);
-        let r = pore_spring::<false>(&at(1.9), 2.0, 0.0, &P, 1e4, &mut s, &mut h);
+        let r = step(&at(1.9), 0.0, &mut s, &mut h);
         assert!((r.normal - 1e7).abs() < 1e-6);
-        let r = pore_spring::<false>(&at(2.05), 2.0, 0.0, &P, 1e4, &mut s, &mut h);
+        let r = step(&at(2.05), 0.0, &mut s, &mut h);
         assert_eq!((r.normal, r.shear), (0.0, 0.0));
     }
 }

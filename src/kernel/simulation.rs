@@ -8,6 +8,7 @@
 use super::effects::Effects;
 use super::element_pass::{ElementInputs, element_pass};
 use super::elements::ElementSet;
+use super::energy::{ElementEnergy, EnergyLedger, PairEnergy};
 use super::integrators::Integrator;
 use super::material::{ContactConstants, Material};
 use super::neighbours::{ContactList, Neighbours};
@@ -40,6 +41,9 @@ pub struct SceneConfig {
     pub skin: f64,
     /// Run even if dt is above the stability bound (default: false).
     pub allow_unstable_dt: bool,
+    /// Keep the energy ledger (`energy.rs`); off, the passes that run do not compute it
+    /// (default: false).
+    pub energy_ledger: bool,
 }
 
 impl SceneConfig {
@@ -53,6 +57,7 @@ impl SceneConfig {
             global_damping: 0.0,
             skin,
             allow_unstable_dt: false,
+            energy_ledger: false,
         }
     }
 }
@@ -133,6 +138,9 @@ pub struct Simulation {
     pore_table: Vec<PoreConstants>,
     needs_rebuild: bool,
     events: Vec<BreakEvent>,
+    pair_energy: Vec<PairEnergy>,
+    element_energy: Vec<ElementEnergy>,
+    ledger: Option<EnergyLedger>,
 }
 
 impl Simulation {
@@ -201,6 +209,9 @@ impl Simulation {
             pore_table: Vec::new(),
             needs_rebuild: true,
             events: Vec::new(),
+            pair_energy: Vec::new(),
+            element_energy: Vec::new(),
+            ledger: config.energy_ledger.then(EnergyLedger::default),
         };
         sim.rebuild_tables();
         sim.bond_rest = pack_bonds(&sim.pore_springs);
@@ -318,6 +329,17 @@ impl Simulation {
         self.config.global_damping = eta.max(0.0);
     }
 
+    /// Starts the energy ledger afresh (its initial energy is that of the next step) or stops it.
+    pub fn set_energy_ledger(&mut self, on: bool) {
+        self.config.energy_ledger = on;
+        self.ledger = on.then(EnergyLedger::default);
+    }
+
+    /// The energy ledger after the last step, when the scene keeps one.
+    pub fn energy(&self) -> Option<&EnergyLedger> {
+        self.ledger.as_ref()
+    }
+
     /// Turns effects on or off between steps.
     pub fn set_effects(&mut self, effects: Effects) {
         self.config.effects = effects;
@@ -376,6 +398,12 @@ impl Simulation {
         let (nb, nc) = (self.pore_springs.len(), self.neighbours.contacts.len());
         self.pair_force.resize(2 * (nb + nc), [0.0; 3]);
         let (bond_out, contact_out) = self.pair_force.split_at_mut(2 * nb);
+        let ledger = self.ledger.is_some();
+        // Written only by the ledger's passes; sized always, so that the passes zip evenly.
+        self.pair_energy.resize(nb + nc, PairEnergy::default());
+        self.element_energy
+            .resize(self.elements.len(), ElementEnergy::default());
+        let (bond_energy, contact_energy) = self.pair_energy.split_at_mut(nb);
         let input = PairInputs {
             kinematics: &self.kinematics,
             contact_table: &self.contact_table,
@@ -386,11 +414,12 @@ impl Simulation {
         };
         let pores = &mut self.pore_springs;
         report.breaks = dispatch!(bond_pass [];
-            [fx.friction, fx.contact_dashpots, fx.pore_springs, fx.pore_dashpots, fx.rotation];
-            (&input, &self.bond_rest, pores, bond_out));
+            [fx.friction, fx.contact_dashpots, fx.pore_springs, fx.pore_dashpots, fx.rotation,
+                ledger];
+            (&input, &self.bond_rest, pores, bond_out, bond_energy));
         let contacts = &mut self.neighbours.contacts;
-        dispatch!(contact_pass []; [fx.friction, fx.contact_dashpots, fx.rotation];
-            (&input, contacts, contact_out));
+        dispatch!(contact_pass []; [fx.friction, fx.contact_dashpots, fx.rotation, ledger];
+            (&input, contacts, contact_out, contact_energy));
         if report.breaks > 0 {
             self.record_breaks();
         }
@@ -407,8 +436,35 @@ impl Simulation {
         let elements = &mut self.elements;
         let force = &mut self.force;
         let paper = self.config.integrator == Integrator::Paper;
-        let moved = dispatch!(element_pass []; [paper, fx.rotation, fx.gravity, fx.global_damping];
-            (&input, elements, force));
+        let moved = dispatch!(element_pass [];
+            [paper, fx.rotation, fx.gravity, fx.global_damping, ledger];
+            (&input, elements, force, &mut self.element_energy));
+        if let Some(l) = &mut self.ledger {
+            // the dashpots' half step after, from the increments just taken
+            let e = &self.elements;
+            let rotation = fx.rotation;
+            let (bonds, contacts) = (&self.bond_rest, &self.neighbours.contacts);
+            let increments = |k: usize| {
+                let (i, j) = match bonds.get(k) {
+                    Some(b) => (b.i as usize, b.j as usize),
+                    None => {
+                        let c = k - bonds.len();
+                        (contacts.i[c] as usize, contacts.j[c] as usize)
+                    }
+                };
+                let turn = if rotation {
+                    e.radius[i] * e.step_dphi[i] + e.radius[j] * e.step_dphi[j]
+                } else {
+                    0.0
+                };
+                (
+                    e.step_dx[i] - e.step_dx[j],
+                    e.step_dz[i] - e.step_dz[j],
+                    turn,
+                )
+            };
+            l.record(&mut self.pair_energy, increments, &self.element_energy);
+        }
         let half_skin = 0.5 * self.neighbours.skin;
         self.needs_rebuild = moved > half_skin * half_skin || moved.is_nan();
         // 4. clock

@@ -379,7 +379,27 @@ fn make_object(
         Ok(o) => o,
         Err(e) => {
             let _ = fs::remove_dir_all(&temp);
-            return Err(e.0);
+            let Some(tables) = &e.diagnostic else {
+                return Err(e.message);
+            };
+            let dir = store
+                .root()
+                .join("diagnostics")
+                .join(&pipeline.name)
+                .join(&stage.name);
+            return Err(match write_diagnostic(&dir, &e.message, tables) {
+                Ok(()) => format!(
+                    "{} Its last good state is in {} (the state tables in Parquet, with \
+                     diagnosis.txt); nothing was written to the cache.",
+                    e.message,
+                    dir.display()
+                ),
+                Err(io) => format!(
+                    "{} (its last good state could not be written to {}: {io})",
+                    e.message,
+                    dir.display()
+                ),
+            });
         }
     };
     let wall = clock.elapsed().as_secs_f64();
@@ -407,6 +427,19 @@ fn make_object(
             Err(format!("writing its object: {e}"))
         }
     }
+}
+
+/// The diagnostic folder of a stage a guard stopped: its last good state and the diagnosis,
+/// replacing what an earlier failure left there. Outside the object store: never a cache entry.
+fn write_diagnostic(dir: &Path, message: &str, tables: &[Table]) -> io::Result<()> {
+    if dir.exists() {
+        fs::remove_dir_all(dir)?;
+    }
+    fs::create_dir_all(dir)?;
+    for table in tables {
+        write_parquet(&dir.join(format!("{}.parquet", table.name)), table, &[])?;
+    }
+    fs::write(dir.join("diagnosis.txt"), format!("{message}\n"))
 }
 
 #[allow(clippy::too_many_arguments)]

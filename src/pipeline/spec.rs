@@ -88,6 +88,7 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
             ),
         ));
     }
+    nesting_depth(file, text)?;
     let root: Value = serde_yaml::from_str(text).map_err(|e| {
         let position = e
             .location()
@@ -343,6 +344,40 @@ fn resolve_defaults(params: &mut serde_json::Value, defaults: &Defaults) {
     {
         *v = serde_json::json!(defaults.integrator.as_deref().unwrap_or("verlet"));
     }
+}
+
+/// Deepest flow nesting (`[`, `{`) a pipeline may have. The YAML parser refuses nesting past
+/// 128 levels itself, but its scanner is quadratic in the flow depth before it gets there
+/// (`{a: ` 50,000 times took 11 s); this cheap scan refuses such files at once.
+const MAX_FLOW_DEPTH: usize = 1000;
+
+fn nesting_depth(file: &str, text: &str) -> Result<(), InputError> {
+    let (mut depth, mut quote) = (0usize, None::<char>);
+    for (line_index, line) in text.lines().enumerate() {
+        let mut comment = false;
+        for (column, c) in line.chars().enumerate() {
+            match (quote, c) {
+                _ if comment => {}
+                (Some(q), c) if c == q => quote = None,
+                (Some(_), _) => {}
+                (None, '\'' | '"') => quote = Some(c),
+                (None, '#') => comment = true,
+                (None, '[' | '{') => {
+                    depth += 1;
+                    if depth > MAX_FLOW_DEPTH {
+                        return Err(InputError::at(
+                            file,
+                            (line_index + 1, column + 1),
+                            format!("nesting deeper than {MAX_FLOW_DEPTH} levels"),
+                        ));
+                    }
+                }
+                (None, ']' | '}') => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+        }
+    }
+    Ok(())
 }
 
 fn key_text(key: &Value) -> String {

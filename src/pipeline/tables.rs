@@ -115,8 +115,53 @@ pub fn write_parquet(
     Ok(hex(&Sha256::digest(&bytes)))
 }
 
-/// Reads a Parquet file into one batch.
+/// Reads a Parquet file into one batch. A corrupt file is an error, never a panic: the parquet
+/// crate (60.2) panics on some corrupt pages (tests/fuzz_inputs.rs found them), so the read runs
+/// under `catch_unwind`, with the panic message kept out of the user's terminal.
 pub fn read_parquet(path: &Path) -> io::Result<RecordBatch> {
+    quiet_panics::guarded(|| read_parquet_unguarded(path)).unwrap_or_else(|what| {
+        Err(io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("{}: corrupt Parquet file ({what})", path.display()),
+        ))
+    })
+}
+
+/// Panics caught on purpose, without the default hook's message.
+mod quiet_panics {
+    use std::cell::Cell;
+    use std::panic::{AssertUnwindSafe, catch_unwind};
+    use std::sync::Once;
+
+    thread_local! {
+        static QUIET: Cell<bool> = const { Cell::new(false) };
+    }
+
+    /// Runs `f`; a panic inside it becomes `Err` with its message.
+    pub fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+        static HOOK: Once = Once::new();
+        HOOK.call_once(|| {
+            let previous = std::panic::take_hook();
+            std::panic::set_hook(Box::new(move |info| {
+                if !QUIET.with(Cell::get) {
+                    previous(info);
+                }
+            }));
+        });
+        let was = QUIET.with(|q| q.replace(true));
+        let outcome = catch_unwind(AssertUnwindSafe(f));
+        QUIET.with(|q| q.set(was));
+        outcome.map_err(|payload| {
+            payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "the reader failed".to_string())
+        })
+    }
+}
+
+fn read_parquet_unguarded(path: &Path) -> io::Result<RecordBatch> {
     let file = File::open(path)?;
     let reader = ParquetRecordBatchReaderBuilder::try_new(file)
         .map_err(|e| {

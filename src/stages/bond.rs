@@ -55,14 +55,14 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: BondParams = resolved(input)?;
     let elements = upstream_table(input, "elements")?;
     let divisions = upstream_table(input, "divisions")?;
-    let (e, groups) = element_table::from_batch(&elements.batch).map_err(StageError)?;
-    let mut materials = materials_from(&divisions.batch).map_err(StageError)?;
+    let (e, groups) = element_table::from_batch(&elements.batch).map_err(StageError::new)?;
+    let mut materials = materials_from(&divisions.batch).map_err(StageError::new)?;
     if let Some(alpha) = p.alpha {
         for m in &mut materials {
             m.bond_reach = alpha;
         }
     }
-    e.validate(materials.len()).map_err(StageError)?;
+    e.validate(materials.len()).map_err(StageError::new)?;
     let mut pores = PoreSpringSet::bond(&e, &materials);
     if !p.between_supports {
         let support = |k: u32| e.motion[k as usize].is_support();

@@ -142,7 +142,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let dt = config.dt;
     let walls: Vec<Vec<u32>> = WALLS.iter().map(|g| scene.group(g)).collect();
     if walls.iter().any(Vec::is_empty) {
-        return Err(StageError(format!(
+        return Err(StageError::new(format!(
             "compress: the model needs the wall groups {WALLS:?} (a packing makes them)"
         )));
     }
@@ -152,7 +152,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     // one scale for the ring: the packing enlarged the box isotropically
     let scale_end = (p.width / (right - left)).max(p.height / (top - bottom));
     if !(scale_end > 0.0 && scale_end < 1.0) {
-        return Err(StageError(format!(
+        return Err(StageError::new(format!(
             "compress: the inner box {:.1} x {:.1} m is not larger than the target {} x {} m",
             right - left,
             top - bottom,
@@ -175,6 +175,9 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let names: Vec<&str> = WALLS.to_vec();
     let mut forces = ForceSeries::new(&names);
     let every = ((1e-3 / dt).round() as u64).max(1);
+    // Resizing the walls every step changes stored energy without a force doing it: the ledger
+    // is off while they shrink and starts again once they stand on their springs.
+    scene.sim.set_energy_ledger(false);
     for k in 0..steps {
         let s = 1.0 - shrink_rate * (k as f64 * dt);
         for (n, &m) in all.iter().enumerate() {
@@ -212,6 +215,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             damping: p.wall_damping,
         });
     }
+    scene.restart_ledger();
     let (damp_step, damp_time) = (scene.sim.step, scene.sim.time);
     let decay = damp_to_rest(&mut scene, &p.rest, &walls, &|d, t| {
         (input.progress)(steps + d * steps / t.max(1), 2 * steps)
@@ -234,7 +238,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     // mean confining stress from the wall forces, N/m (2D): the pushes over the sides' lengths
     let sigma_x = 0.5 * (fl.0.abs() + fr.0.abs()) / (top - bottom);
     let sigma_z = 0.5 * (fb.1.abs() + ft.1.abs()) / (right - left);
-    let summary = summary(&[
+    let summary = summary(&scene.with_numerics([
         ("inner_width_m", Figure::Number(right - left)),
         ("inner_height_m", Figure::Number(top - bottom)),
         ("packing_fraction", Figure::Number(fraction)),
@@ -249,7 +253,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         ("wall_right_fx_n", Figure::Number(fr.0)),
         ("compression_time_s", Figure::Number(steps as f64 * dt)),
         ("rest_time_s", Figure::Number(decay.rest_time)),
-    ]);
+    ]));
     let mut tables = scene.tables();
     tables.push(forces.to_table());
     tables.push(rest_decay_table(&decay, &names));

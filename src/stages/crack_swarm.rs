@@ -157,7 +157,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         .iter()
         .map(|&x| scene.nearest_in_group("bottom", x))
         .collect::<Option<_>>()
-        .ok_or_else(|| StageError("crack-swarm: the model has no bottom group".into()))?;
+        .ok_or_else(|| StageError::new("crack-swarm: the model has no bottom group"))?;
     let names: Vec<String> = watched
         .iter()
         .map(|&m| format!("bottom_x{:04.0}", scene.sim.elements.x[m as usize]))
@@ -246,6 +246,12 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         ),
     ];
     all.extend(figures);
+    all.extend(
+        scene
+            .numerics_figures()
+            .into_iter()
+            .map(|(n, f)| (n.to_string(), f)),
+    );
     let refs: Vec<(&str, Figure)> = all.iter().map(|(n, f)| (n.as_str(), f.clone())).collect();
     Ok(StageOutput {
         documents: Vec::new(),

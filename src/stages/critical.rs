@@ -135,21 +135,20 @@ enum Lowered {
 
 /// Lowers one parameter from the model at rest until the first crack; returns the value one
 /// ramp step before it (the lowest at which nothing cracked: a model handed on with it does
-/// not crack by itself) and the first crack records.
+/// not crack by itself), the first crack records and the ramp's relative energy balance error.
 fn ramp(
     input: &StageInput,
     p: &CriticalParams,
     lowered: Lowered,
     offset: u64,
-) -> Result<(f64, Vec<BreakEvent>), StageError> {
+) -> Result<(f64, Vec<BreakEvent>, f64), StageError> {
     let config = scene_config(p.dt, p.integrator.as_deref())?;
     let mut scene = Scene::load(input, config, "critical")?;
     let division = p.division as usize;
-    let base = *scene
-        .sim
-        .materials()
-        .get(division)
-        .ok_or_else(|| StageError(format!("critical: division {division} does not exist")))?;
+    let base =
+        *scene.sim.materials().get(division).ok_or_else(|| {
+            StageError::new(format!("critical: division {division} does not exist"))
+        })?;
     let steps = (p.ramp_time / config.dt).ceil() as u64;
     let value_at = |k: u64| {
         let f = k as f64 / steps as f64;
@@ -168,17 +167,25 @@ fn ramp(
         scene
             .sim
             .set_material(division, m)
-            .map_err(|e| StageError(format!("critical: {e}")))?;
+            .map_err(|e| StageError::new(format!("critical: {e}")))?;
         let breaks = scene.step()?;
         if k % 512 == 0 {
             (input.progress)(offset + k, 2 * steps);
         }
         if breaks > 0 {
             // the critical value: the last one at which nothing had cracked
-            return Ok((value_at(k.saturating_sub(1)), scene.sim.take_break_events()));
+            let balance = scene
+                .sim
+                .energy()
+                .map_or(0.0, |l| l.relative_balance_error());
+            return Ok((
+                value_at(k.saturating_sub(1)),
+                scene.sim.take_break_events(),
+                balance,
+            ));
         }
     }
-    Err(StageError(format!(
+    Err(StageError::new(format!(
         "critical: no pore spring cracked while {} fell to {:.6e}; the model carries no load \
          that a lower value would release",
         if lowered == Lowered::Beta {
@@ -196,7 +203,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let mut scene = Scene::load(input, config, "critical")?;
     let demand = fracture_demand(&scene.sim);
     let steps = (p.ramp_time / config.dt).ceil() as u64;
-    let lowered = |which: Parameter, offset| -> Result<(f64, Vec<BreakEvent>), StageError> {
+    let lowered = |which: Parameter, offset| -> Result<(f64, Vec<BreakEvent>, f64), StageError> {
         if p.apply.contains(&which) {
             let l = if which == Parameter::Beta {
                 Lowered::Beta
@@ -205,11 +212,11 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             };
             ramp(input, &p, l, offset)
         } else {
-            Ok((f64::NAN, Vec::new()))
+            Ok((f64::NAN, Vec::new(), 0.0))
         }
     };
-    let (beta_cr, beta_first) = lowered(Parameter::Beta, 0)?;
-    let (cohesion_cr, cohesion_first) = lowered(Parameter::Cohesion, steps)?;
+    let (beta_cr, beta_first, beta_balance) = lowered(Parameter::Beta, 0)?;
+    let (cohesion_cr, cohesion_first, cohesion_balance) = lowered(Parameter::Cohesion, steps)?;
     let division = p.division as usize;
     let mut m = scene.sim.materials()[division];
     m.critical_strain = if p.apply.contains(&Parameter::Beta) {
@@ -225,7 +232,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     scene
         .sim
         .set_material(division, m)
-        .map_err(|e| StageError(format!("critical: {e}")))?;
+        .map_err(|e| StageError::new(format!("critical: {e}")))?;
     let none = BreakEvent {
         time: f64::NAN,
         step: 0,
@@ -265,6 +272,10 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         (
             "method",
             Figure::Text("ramp over time from the state at rest".into()),
+        ),
+        (
+            "energy_balance_error_relative",
+            Figure::Number(beta_balance.abs().max(cohesion_balance.abs())),
         ),
     ]);
     let mut events = beta_first;

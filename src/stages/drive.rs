@@ -196,12 +196,12 @@ fn drive(
         scene
             .sim
             .set_material(d, m)
-            .map_err(|e| StageError(format!("{stage}: {e}")))?;
+            .map_err(|e| StageError::new(format!("{stage}: {e}")))?;
     }
     let driven = scene.group(&p.driven);
     let opposite = scene.group(&p.opposite);
     if driven.is_empty() {
-        return Err(StageError(format!(
+        return Err(StageError::new(format!(
             "{stage}: the model has no '{}' group",
             p.driven
         )));
@@ -294,14 +294,14 @@ fn drive(
     cracks += scene.sim.take_break_events().len() as u64;
     let broken = scene.sim.pore_springs.len() - scene.sim.pore_springs.intact_count();
     if cracks > 0 || broken > 0 {
-        return Err(StageError(format!(
+        return Err(StageError::new(format!(
             "{stage}: {broken} pore springs cracked while preparing the model; the paper keeps \
              beta and C high enough that none does (5.2): raise them in the material"
         )));
     }
     let demand = fracture_demand(&scene.sim);
     let (fx, fz) = scene.sim.reaction(&driven);
-    let summary = summary(&[
+    let summary = summary(&scene.with_numerics([
         ("displacement_m", Figure::Number(p.displacement)),
         ("drive_speed_m_per_s", Figure::Number(speed)),
         ("drive_time_s", Figure::Number(steps as f64 * dt)),
@@ -319,7 +319,7 @@ fn drive(
             "end_columns",
             Figure::Text(format!("{:?}", p.end_columns).to_lowercase()),
         ),
-    ]);
+    ]));
     let mut tables = scene.tables();
     tables.push(forces.to_table());
     tables.push(rest_decay_table(&decay, &names));

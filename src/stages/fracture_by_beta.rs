@@ -129,7 +129,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let dt = config.dt;
     let base_group = scene.group(&p.base);
     if base_group.is_empty() {
-        return Err(StageError(format!(
+        return Err(StageError::new(format!(
             "fracture-by-beta: the model has no '{}' group",
             p.base
         )));
@@ -165,7 +165,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         scene
             .sim
             .set_material(0, m)
-            .map_err(|e| StageError(format!("fracture-by-beta: {e}")))?;
+            .map_err(|e| StageError::new(format!("fracture-by-beta: {e}")))?;
         if scene.step()? > 0 {
             cracks.extend(scene.sim.take_break_events());
         }
@@ -227,6 +227,12 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     for (h, r2) in linear.iter().enumerate() {
         figures.push((format!("line{}_ramp_r2", h + 1), Figure::Number(*r2)));
     }
+    figures.extend(
+        scene
+            .numerics_figures()
+            .into_iter()
+            .map(|(n, f)| (n.to_string(), f)),
+    );
     let refs: Vec<(&str, Figure)> = figures
         .iter()
         .map(|(n, f)| (n.as_str(), f.clone()))

@@ -107,6 +107,10 @@ impl Site {
                 }
             }
         }
+        if self.method == Method::Break {
+            // cracked by hand: their strain left the model without a force doing it
+            scene.restart_ledger();
+        }
         (springs, events)
     }
 }

@@ -96,12 +96,28 @@ impl ParamError {
 }
 
 /// A stage that failed while running (exit code 1).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct StageError(pub String);
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageError {
+    /// What went wrong.
+    pub message: String,
+    /// The last good state, when a guard stopped the stage: the runner writes it to the
+    /// diagnostic folder (never to the cache).
+    pub diagnostic: Option<Vec<Table>>,
+}
+
+impl StageError {
+    /// A failure with this message.
+    pub fn new(message: impl Into<String>) -> StageError {
+        StageError {
+            message: message.into(),
+            diagnostic: None,
+        }
+    }
+}
 
 impl std::fmt::Display for StageError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
+        f.write_str(&self.message)
     }
 }
 
@@ -152,7 +168,7 @@ where
 /// Reads resolved parameters back into `P` inside a stage's `run`.
 pub fn resolved<P: DeserializeOwned>(input: &StageInput) -> Result<P, StageError> {
     serde_json::from_value(input.params.clone())
-        .map_err(|e| StageError(format!("resolved parameters do not fit: {e}")))
+        .map_err(|e| StageError::new(format!("resolved parameters do not fit: {e}")))
 }
 
 /// The first table called `name` among the upstream stages' tables.
@@ -161,7 +177,7 @@ pub fn upstream_table<'a>(input: &'a StageInput, name: &str) -> Result<&'a Table
         .upstream
         .iter()
         .find_map(|(_, tables)| tables.iter().find(|t| t.name == name))
-        .ok_or_else(|| StageError(format!("no stage it needs wrote a '{name}' table")))
+        .ok_or_else(|| StageError::new(format!("no stage it needs wrote a '{name}' table")))
 }
 
 /// A stage's `material` field: the name of a pipeline material, or a material written inline
@@ -181,9 +197,11 @@ impl MaterialField {
         match self {
             MaterialField::Inline(values) => {
                 material_from_json(&serde_json::Value::Object(values.clone()))
-                    .ok_or_else(|| StageError("material values are incomplete".into()))
+                    .ok_or_else(|| StageError::new("material values are incomplete"))
             }
-            MaterialField::Name(n) => Err(StageError(format!("material '{n}' was not resolved"))),
+            MaterialField::Name(n) => {
+                Err(StageError::new(format!("material '{n}' was not resolved")))
+            }
         }
     }
 

@@ -267,7 +267,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             }
         }
         if !done {
-            return Err(StageError(format!(
+            return Err(StageError::new(format!(
                 "could not place disc {} of {} (radius {r:.3} m) without overlap in {ATTEMPTS} tries; \
                  lower loose_fraction (now {})",
                 n + 1,

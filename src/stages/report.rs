@@ -108,12 +108,12 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             .find(|(n, _)| *n == case.stage)
             .map(|(_, t)| *t)
             .ok_or_else(|| {
-                StageError(format!("report: '{}' is not among its needs", case.stage))
+                StageError::new(format!("report: '{}' is not among its needs", case.stage))
             })?;
         let s = tables
             .iter()
             .find(|t| t.name == "summary")
-            .ok_or_else(|| StageError(format!("report: '{}' wrote no summary", case.stage)))?;
+            .ok_or_else(|| StageError::new(format!("report: '{}' wrote no summary", case.stage)))?;
         let threshold = number(s, "threshold_offset_elements");
         let other = if threshold.is_finite() {
             format!(

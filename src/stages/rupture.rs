@@ -220,7 +220,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let fit_number = |f: Option<LineFit>, pick: fn(&LineFit) -> f64| {
         Figure::Number(f.as_ref().map(pick).unwrap_or(f64::NAN))
     };
-    let summary = summary(&[
+    let summary = summary(&scene.with_numerics([
         ("incited_pore_springs", Figure::Count(incited.len() as i64)),
         ("incitation_x_m", Figure::Number(origin)),
         ("barrier_pore_springs", Figure::Count(in_barrier as i64)),
@@ -285,7 +285,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         ("stopped", Figure::Text(log.stopped.into())),
         ("beta", Figure::Number(material.critical_strain)),
         ("cohesion_n", Figure::Number(material.cohesion)),
-    ]);
+    ]));
     let mut tables = scene.tables();
     tables.push(cracks_table(&cracks));
     tables.push(front_table(&points, origin, spacing));

@@ -1,8 +1,9 @@
 //! What the dynamic stages share: a model loaded from the stage it needs (continued exactly if
 //! that stage ran one), handed on as state tables; damping to rest (paper 4.2, 5.2); and the
-//! guard that stops a stage whose state stops being finite.
+//! guards that stop a stage going bad (`kernel/guards.rs`), with its last good state for the
+//! diagnostic folder; and the energy ledger every stage keeps and reports.
 
-use crate::kernel::{Integrator, SceneConfig, Simulation};
+use crate::kernel::{Guard, GuardLimits, GuardTrip, Integrator, SceneConfig, Simulation};
 use crate::pipeline::state_tables::snapshot_tables;
 use crate::pipeline::tables::Table;
 
@@ -31,9 +32,6 @@ pub(crate) use state_tables_and;
 /// Every table a model carries from one stage to the next.
 pub const STATE_TABLES: &[&str] = state_tables_and!();
 
-/// Steps between the guard's checks of the state.
-const GUARD_EVERY: u64 = 256;
-
 /// A model being run by a stage, with its elements' group names.
 #[derive(Clone)]
 pub struct Scene {
@@ -43,17 +41,22 @@ pub struct Scene {
     pub groups: Vec<String>,
     /// The stage's name for messages.
     stage: &'static str,
+    /// The runtime guards.
+    pub guard: Guard,
+    /// The largest |relative balance error| of the ledger's earlier segments and of the
+    /// current one at the guards' checks.
+    worst_balance: f64,
 }
 
 /// The integration settings of a stage: its resolved `dt` and `integrator`.
 pub fn scene_config(dt: Option<f64>, integrator: Option<&str>) -> Result<SceneConfig, StageError> {
     let dt = dt.ok_or_else(|| {
-        StageError("dt is not set: give the stage a dt or the pipeline defaults.dt".into())
+        StageError::new("dt is not set: give the stage a dt or the pipeline defaults.dt")
     })?;
     let integrator = match integrator.unwrap_or("verlet") {
         "verlet" => Integrator::Verlet,
         "paper" => Integrator::Paper,
-        other => return Err(StageError(format!("unknown integrator '{other}'"))),
+        other => return Err(StageError::new(format!("unknown integrator '{other}'"))),
     };
     let mut config = SceneConfig::new(dt, 0.0);
     config.integrator = integrator;
@@ -63,7 +66,9 @@ pub fn scene_config(dt: Option<f64>, integrator: Option<&str>) -> Result<SceneCo
 impl Scene {
     /// The model of the stage it needs: continued where it stopped if that stage ran it
     /// (its clock is there), else a new simulation of its elements and pore springs. The
-    /// neighbour skin is a tenth of the smallest radius.
+    /// neighbour skin is a tenth of the smallest radius. The energy ledger is on, and the
+    /// guards check the model before the first step: a model that starts with deep overlaps is
+    /// refused.
     pub fn load(
         input: &StageInput,
         mut config: SceneConfig,
@@ -100,8 +105,10 @@ impl Scene {
                 }
             }
         }
-        let (snapshot, groups) = crate::pipeline::state_tables::snapshot_from(&tables)
-            .map_err(|e| StageError(format!("{stage}: the model it needs is unreadable: {e}")))?;
+        let (snapshot, groups) =
+            crate::pipeline::state_tables::snapshot_from(&tables).map_err(|e| {
+                StageError::new(format!("{stage}: the model it needs is unreadable: {e}"))
+            })?;
         let smallest = snapshot
             .elements
             .radius
@@ -109,9 +116,12 @@ impl Scene {
             .copied()
             .fold(f64::INFINITY, f64::min);
         if !smallest.is_finite() {
-            return Err(StageError(format!("{stage}: the model has no elements")));
+            return Err(StageError::new(format!(
+                "{stage}: the model has no elements"
+            )));
         }
         config.skin = 0.1 * smallest;
+        config.energy_ledger = true;
         let sim = if fresh {
             Simulation::new(
                 snapshot.elements,
@@ -122,8 +132,20 @@ impl Scene {
         } else {
             Simulation::resume(snapshot, config)
         }
-        .map_err(|e| StageError(format!("{stage}: {e}")))?;
-        Ok(Scene { sim, groups, stage })
+        .map_err(|e| StageError::new(format!("{stage}: {e}")))?;
+        let mut scene = Scene {
+            sim,
+            groups,
+            stage,
+            guard: Guard::new(GuardLimits::default()),
+            worst_balance: 0.0,
+        };
+        if let Err(trip) = scene.guard.check(&scene.sim) {
+            return Err(StageError::new(format!(
+                "{stage}: refused before the first step: {trip}"
+            )));
+        }
+        Ok(scene)
     }
 
     /// The mean rest length of the pore springs, m: the element spacing of a lattice.
@@ -153,43 +175,89 @@ impl Scene {
         snapshot_tables(&self.sim.snapshot(), &groups)
     }
 
-    /// One step, then every [`GUARD_EVERY`] steps a check that the state is finite; a stage
-    /// whose state is not stops with the step, the time, the element and the quantity.
+    /// One step, then the guards when it is their time; a stage they stop fails with their
+    /// diagnosis and its last good state.
     pub fn step(&mut self) -> Result<u32, StageError> {
         let report = self.sim.step();
-        if self.sim.step.is_multiple_of(GUARD_EVERY) {
-            self.check_finite()?;
+        if let Err(trip) = self.guard.after_step(&self.sim) {
+            return Err(self.stopped(trip));
+        }
+        if self.sim.step.is_multiple_of(self.guard.limits.every) {
+            self.note_balance();
         }
         Ok(report.breaks)
     }
 
-    /// Stops with a diagnosis if any element's position or velocity is not finite.
-    pub fn check_finite(&self) -> Result<(), StageError> {
-        let e = &self.sim.elements;
-        for i in 0..e.len() {
-            for (name, v) in [
-                ("x", e.x[i]),
-                ("z", e.z[i]),
-                ("vx", e.vx[i]),
-                ("vz", e.vz[i]),
-                ("omega", e.omega[i]),
-            ] {
-                if !v.is_finite() {
-                    let bound = self.sim.stability();
-                    return Err(StageError(format!(
-                        "{}: the model blew up: at step {} (t = {:.6} s) element {i} has {name} = \
-                         {v}; the stability bound is {:.4e} s for dt = {:.4e} s. Nothing was \
-                         written to the cache.",
-                        self.stage,
-                        self.sim.step,
-                        self.sim.time,
-                        bound.limit(),
-                        self.sim.config().dt
-                    )));
-                }
-            }
+    /// Starts a new segment of the energy ledger: a stage that changes the model between steps
+    /// in a way no force accounts for (cracking pore springs by hand, resizing elements) calls
+    /// it after the change, so that the balance covers what the physics did.
+    pub fn restart_ledger(&mut self) {
+        self.note_balance();
+        self.sim.set_energy_ledger(true);
+    }
+
+    fn note_balance(&mut self) {
+        if let Some(l) = self.sim.energy() {
+            self.worst_balance = self.worst_balance.max(l.relative_balance_error().abs());
         }
-        Ok(())
+    }
+
+    /// Runs the guards now (a stage calls it before it hands its model on).
+    pub fn check_finite(&mut self) -> Result<(), StageError> {
+        self.guard
+            .check(&self.sim)
+            .map_err(|trip| self.stopped(trip))
+    }
+
+    fn stopped(&self, trip: GuardTrip) -> StageError {
+        let groups: Vec<&str> = self.groups.iter().map(String::as_str).collect();
+        StageError {
+            message: format!("{}: {trip}", self.stage),
+            diagnostic: self
+                .guard
+                .last_good()
+                .map(|snapshot| snapshot_tables(snapshot, &groups)),
+        }
+    }
+
+    /// A stage's own figures followed by [`Scene::numerics_figures`].
+    pub fn with_numerics<'a>(
+        &self,
+        figures: impl IntoIterator<Item = (&'a str, crate::pipeline::tables::Figure)>,
+    ) -> Vec<(&'a str, crate::pipeline::tables::Figure)> {
+        figures.into_iter().chain(self.numerics_figures()).collect()
+    }
+
+    /// The numerical figures every dynamic stage reports: the energy ledger since its last
+    /// restart and the worst balance error of the whole stage, the guards' checks and the
+    /// elements that left the domain.
+    pub fn numerics_figures(&self) -> Vec<(&'static str, crate::pipeline::tables::Figure)> {
+        use crate::pipeline::tables::Figure;
+        let mut out = Vec::new();
+        if let Some(l) = self.sim.energy() {
+            out.push(("energy_stored_j", Figure::Number(l.stored())));
+            out.push(("energy_work_in_j", Figure::Number(l.flows.work_in())));
+            out.push(("energy_dissipated_j", Figure::Number(l.flows.dissipated())));
+            out.push((
+                "energy_released_by_cracks_j",
+                Figure::Number(l.flows.released),
+            ));
+            out.push(("energy_balance_error_j", Figure::Number(l.balance_error())));
+            out.push((
+                "energy_balance_error_relative",
+                Figure::Number(l.relative_balance_error()),
+            ));
+            out.push((
+                "energy_balance_error_relative_worst",
+                Figure::Number(self.worst_balance.max(l.relative_balance_error().abs())),
+            ));
+        }
+        out.push(("guard_checks", Figure::Count(self.guard.checks() as i64)));
+        out.push((
+            "elements_outside_domain",
+            Figure::Count(self.guard.outside().len() as i64),
+        ));
+        out
     }
 }
 
@@ -288,7 +356,7 @@ pub fn damp_to_rest(
             }
         }
         if k >= max_steps {
-            return Err(StageError(format!(
+            return Err(StageError::new(format!(
                 "{}: not at rest after {} s of damping (eta = {} 1/s): mean inner speed {:.3e} \
                  m/s, the threshold is {:.1e} m/s; raise rest.max_time or rest.damping",
                 scene.stage,

@@ -124,7 +124,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     };
     let below_first = scene
         .nearest_in_group("bottom", p.first.x)
-        .ok_or_else(|| StageError("second-crack: the model has no bottom group".into()))?;
+        .ok_or_else(|| StageError::new("second-crack: the model has no bottom group"))?;
     let first_log = run_cracking(
         &mut scene,
         &settle,
@@ -187,56 +187,58 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         .expect("at least one trial");
     let by = |c: BreakCause| shown.cracks.iter().filter(|e| e.cause == c).count() as i64;
     let fx = &decay.reactions;
-    let summary = summary(&[
-        (
-            "first_crack_pore_springs_cracked",
-            Figure::Count(first_cracks as i64),
-        ),
-        (
-            "first_crack_alone_propagated",
-            Figure::Text(if first_alone_spreads { "yes" } else { "no" }.into()),
-        ),
-        (
-            "threshold_offset_elements",
-            Figure::Count(threshold.map(i64::from).unwrap_or(-1)),
-        ),
-        (
-            "farther_offsets_do_not_propagate",
-            Figure::Text(if no_far { "yes" } else { "no" }.into()),
-        ),
-        ("shown_trial_offset", Figure::Count(shown.offset as i64)),
-        (
-            "shown_trial_cracks",
-            Figure::Count(shown.cracks.len() as i64),
-        ),
-        (
-            "shown_trial_tension_cracks",
-            Figure::Count(by(BreakCause::Tension)),
-        ),
-        (
-            "shown_trial_shear_cracks",
-            Figure::Count(by(BreakCause::Shear)),
-        ),
-        (
-            "shown_trial_bilateral",
-            Figure::Text(
-                if shown.propagated
-                    && shown.left < p.first.x - (shown.offset as f64 + p.spread) * spacing
-                    && shown.right > p.first.x + p.spread * spacing
-                {
-                    "yes"
-                } else {
-                    "no"
-                }
-                .into(),
+    let summary = summary(
+        &scene.with_numerics([
+            (
+                "first_crack_pore_springs_cracked",
+                Figure::Count(first_cracks as i64),
             ),
-        ),
-        ("rest_time_s", Figure::Number(decay.rest_time)),
-        (
-            "fx_below_first_crack_at_rest_n",
-            Figure::Number(fx.last().map(|r| r[0].0).unwrap_or(f64::NAN)),
-        ),
-    ]);
+            (
+                "first_crack_alone_propagated",
+                Figure::Text(if first_alone_spreads { "yes" } else { "no" }.into()),
+            ),
+            (
+                "threshold_offset_elements",
+                Figure::Count(threshold.map(i64::from).unwrap_or(-1)),
+            ),
+            (
+                "farther_offsets_do_not_propagate",
+                Figure::Text(if no_far { "yes" } else { "no" }.into()),
+            ),
+            ("shown_trial_offset", Figure::Count(shown.offset as i64)),
+            (
+                "shown_trial_cracks",
+                Figure::Count(shown.cracks.len() as i64),
+            ),
+            (
+                "shown_trial_tension_cracks",
+                Figure::Count(by(BreakCause::Tension)),
+            ),
+            (
+                "shown_trial_shear_cracks",
+                Figure::Count(by(BreakCause::Shear)),
+            ),
+            (
+                "shown_trial_bilateral",
+                Figure::Text(
+                    if shown.propagated
+                        && shown.left < p.first.x - (shown.offset as f64 + p.spread) * spacing
+                        && shown.right > p.first.x + p.spread * spacing
+                    {
+                        "yes"
+                    } else {
+                        "no"
+                    }
+                    .into(),
+                ),
+            ),
+            ("rest_time_s", Figure::Number(decay.rest_time)),
+            (
+                "fx_below_first_crack_at_rest_n",
+                Figure::Number(fx.last().map(|r| r[0].0).unwrap_or(f64::NAN)),
+            ),
+        ]),
+    );
     Ok(StageOutput {
         documents: Vec::new(),
         key_figure: match threshold {

@@ -151,7 +151,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let dt = config.dt;
     let walls: Vec<u32> = WALLS.iter().flat_map(|g| scene.group(g)).collect();
     if walls.is_empty() {
-        return Err(StageError("shear-box: the model has no wall groups".into()));
+        return Err(StageError::new("shear-box: the model has no wall groups"));
     }
     let e = &scene.sim.elements;
     let span = |v: &[f64]| {
@@ -177,7 +177,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             a.vx = vx;
             a.vz = vz;
         } else {
-            return Err(StageError(format!(
+            return Err(StageError::new(format!(
                 "shear-box: wall element {m} is not on a restoring spring (run compress first)"
             )));
         }
@@ -256,44 +256,46 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let (exponent, exponent_error) = power_law_exponent(&sizes);
     let by = |c: BreakCause| cracks.iter().filter(|e| e.cause == c).count() as i64;
     let diagonal = (200.0f64 / 400.0).atan().to_degrees();
-    let summary = summary(&[
-        ("displacement_m", Figure::Number(p.displacement)),
-        ("duration_s", Figure::Number(duration)),
-        ("cracks", Figure::Count(cracks.len() as i64)),
-        ("tension_cracks", Figure::Count(by(BreakCause::Tension))),
-        ("shear_cracks", Figure::Count(by(BreakCause::Shear))),
-        ("force_drops", Figure::Count(force_drops.len() as i64)),
-        (
-            "largest_force_drop_n",
-            Figure::Number(force_drops.iter().map(|d| d.size).fold(0.0, f64::max)),
-        ),
-        ("area_start_m2", Figure::Number(a0)),
-        ("area_min_m2", Figure::Number(a_min)),
-        ("area_min_time_s", Figure::Number(area_t[k_min])),
-        ("area_end_m2", Figure::Number(a_end)),
-        ("area_final_change", Figure::Number(a_end / a0 - 1.0)),
-        (
-            "area_falls_then_rises",
-            Figure::Text(
-                if a_min < a0 && a_end > a_min {
-                    "yes"
-                } else {
-                    "no"
-                }
-                .into(),
+    let summary = summary(
+        &scene.with_numerics([
+            ("displacement_m", Figure::Number(p.displacement)),
+            ("duration_s", Figure::Number(duration)),
+            ("cracks", Figure::Count(cracks.len() as i64)),
+            ("tension_cracks", Figure::Count(by(BreakCause::Tension))),
+            ("shear_cracks", Figure::Count(by(BreakCause::Shear))),
+            ("force_drops", Figure::Count(force_drops.len() as i64)),
+            (
+                "largest_force_drop_n",
+                Figure::Number(force_drops.iter().map(|d| d.size).fold(0.0, f64::max)),
             ),
-        ),
-        ("crack_axis_deg", Figure::Number(angle)),
-        ("crack_axis_elongation", Figure::Number(elongation)),
-        ("box_diagonal_deg", Figure::Number(diagonal)),
-        ("crack_events", Figure::Count(sizes.len() as i64)),
-        (
-            "largest_event_cracks",
-            Figure::Count(sizes.iter().copied().max().unwrap_or(0) as i64),
-        ),
-        ("event_size_exponent", Figure::Number(exponent)),
-        ("event_size_exponent_error", Figure::Number(exponent_error)),
-    ]);
+            ("area_start_m2", Figure::Number(a0)),
+            ("area_min_m2", Figure::Number(a_min)),
+            ("area_min_time_s", Figure::Number(area_t[k_min])),
+            ("area_end_m2", Figure::Number(a_end)),
+            ("area_final_change", Figure::Number(a_end / a0 - 1.0)),
+            (
+                "area_falls_then_rises",
+                Figure::Text(
+                    if a_min < a0 && a_end > a_min {
+                        "yes"
+                    } else {
+                        "no"
+                    }
+                    .into(),
+                ),
+            ),
+            ("crack_axis_deg", Figure::Number(angle)),
+            ("crack_axis_elongation", Figure::Number(elongation)),
+            ("box_diagonal_deg", Figure::Number(diagonal)),
+            ("crack_events", Figure::Count(sizes.len() as i64)),
+            (
+                "largest_event_cracks",
+                Figure::Count(sizes.iter().copied().max().unwrap_or(0) as i64),
+            ),
+            ("event_size_exponent", Figure::Number(exponent)),
+            ("event_size_exponent_error", Figure::Number(exponent_error)),
+        ]),
+    );
     let displacements = table(
         "displacements",
         vec![
