@@ -28,6 +28,7 @@ fn a_stage_a_guard_stops_fails_with_the_diagnosis_and_its_last_good_state_and_is
     for fragment in [
         "press: guard 'step displacement' stopped the run at step 256",
         "moved 5.0000e-1 m in one step, 20.0% of its radius",
+        "the support is driven too fast",
         "Its last good state is in",
         "nothing was written to the cache",
     ] {

@@ -281,8 +281,13 @@ fn large_step(sim: &Simulation, limits: &GuardLimits) -> Option<GuardTrip> {
     }
     let (i, fraction) = worst?;
     let what = format!(
-        "element {i} (radius {} m, at x = {:.4e} m, z = {:.4e} m) moved {:.4e} m in one step, \
+        "{} {i} (radius {} m, at x = {:.4e} m, z = {:.4e} m) moved {:.4e} m in one step, \
          {:.1}% of its radius (the limit is {:.1}%), at {:.4e} m/s",
+        if let Motion::Prescribed { .. } = e.motion[i] {
+            "support element"
+        } else {
+            "element"
+        },
         e.radius[i],
         e.x[i],
         e.z[i],
@@ -368,6 +373,11 @@ fn trip(
         "Likely cause: loads too large for the element stiffness k_en (or too fast a driving \
          rate), so that elements pass into each other."
             .to_string()
+    } else if quantity == "step displacement" && what.starts_with("support element") {
+        format!(
+            "Likely cause: the support is driven too fast for dt = {dt:.4e} s; lower the drive \
+             rate or dt so that it moves well under a tenth of its radius per step."
+        )
     } else if quantity == "step displacement" {
         format!(
             "Likely cause: an element ejected at high speed, or a dt too large for the motion \
