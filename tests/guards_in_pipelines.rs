@@ -8,8 +8,12 @@ mod support;
 use support::Project;
 
 fn pipeline(spacing: f64, displacement: f64, rate: f64) -> String {
+    pipeline_with(spacing, displacement, rate, "dt: 5.0e-5")
+}
+
+fn pipeline_with(spacing: f64, displacement: f64, rate: f64, defaults: &str) -> String {
     format!(
-        "pipeline: hard\nseed: 1\ndefaults: {{dt: 5.0e-5}}\nmaterials:\n  rock: {{preset: paper-table-6-1}}\nstages:\n  \
+        "pipeline: hard\nseed: 1\ndefaults: {{{defaults}}}\nmaterials:\n  rock: {{preset: paper-table-6-1}}\nstages:\n  \
          fault: {{kind: lattice, material: rock, rows: 5, columns: 30, radius: 2.5, spacing: {spacing}}}\n  \
          bonds: {{kind: bond, needs: fault, alpha: 1.1}}\n  \
          press:\n    kind: press\n    needs: bonds\n    displacement: {displacement}\n    rate: {rate}\n    \
@@ -119,4 +123,39 @@ fn a_dynamic_stage_reports_its_energy_balance_and_guard_checks() {
     assert!(error.abs() < 0.01, "balance error {error:e}");
     assert!(number("guard_checks") > 10.0);
     assert_eq!(number("elements_outside_domain"), 0.0);
+}
+
+#[test]
+fn a_pipeline_can_turn_the_ledger_off_and_the_model_moves_the_same() {
+    let on = Project::new("ledger-on");
+    on.write("pipelines/hard.yaml", &pipeline(5.0, -0.05, 0.1));
+    on.ok(&["run", "pipelines/hard.yaml"]);
+    let off = Project::new("ledger-off");
+    off.write(
+        "pipelines/hard.yaml",
+        &pipeline_with(5.0, -0.05, 0.1, "dt: 5.0e-5, energy_ledger: false"),
+    );
+    off.ok(&["run", "pipelines/hard.yaml"]);
+    let read = |p: &Project, table: &str| {
+        edem_pipe::pipeline::tables::read_parquet(
+            &p.dir.join(format!("results/hard/press/{table}.parquet")),
+        )
+        .unwrap()
+    };
+    assert_eq!(
+        read(&on, "elements"),
+        read(&off, "elements"),
+        "the ledger only watches"
+    );
+    let summary = read(&off, "summary");
+    assert!(summary.column_by_name("energy_stored_j").is_none());
+    assert!(
+        summary.column_by_name("guard_checks").is_some(),
+        "the guards still run"
+    );
+    assert!(
+        read(&on, "summary")
+            .column_by_name("energy_stored_j")
+            .is_some()
+    );
 }

@@ -6,6 +6,7 @@
 //! defaults:                     # shared by the stages that use them
 //!   dt: 1.0e-4                  # s
 //!   integrator: verlet          # or paper
+//!   energy_ledger: true         # false: no energy audit, faster steps
 //! materials:                    # named, referenced by stages, never copied
 //!   fault-rock:
 //!     preset: paper-table-6-1   # or paper-table-4-2-2; any field below overrides it
@@ -70,6 +71,7 @@ pub struct Stage {
 struct Defaults {
     dt: Option<f64>,
     integrator: Option<String>,
+    energy_ledger: Option<bool>,
 }
 
 const TOP_LEVEL: [&str; 5] = ["pipeline", "seed", "defaults", "materials", "stages"];
@@ -143,7 +145,10 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
     let defaults: Defaults = match root.get("defaults") {
         Some(v) => serde_path_to_error::deserialize(v.clone()).map_err(|e| {
             let field = e.path().to_string();
-            let message = with_suggestion(&e.inner().to_string(), &["dt", "integrator"]);
+            let message = with_suggestion(
+                &e.inner().to_string(),
+                &["dt", "integrator", "energy_ledger"],
+            );
             InputError::at(file, at(&["defaults", first_segment(&field)]), message)
                 .on_field(&format!("defaults.{field}"))
         })?,
@@ -328,7 +333,8 @@ fn parse_materials(
     Ok(out)
 }
 
-/// Fills `dt` and `integrator` from the defaults where a stage has them and left them out.
+/// Fills `dt`, `integrator` and `energy_ledger` from the defaults where a stage has them and
+/// left them out.
 fn resolve_defaults(params: &mut serde_json::Value, defaults: &Defaults) {
     let Some(map) = params.as_object_mut() else {
         return;
@@ -343,6 +349,11 @@ fn resolve_defaults(params: &mut serde_json::Value, defaults: &Defaults) {
         && v.is_null()
     {
         *v = serde_json::json!(defaults.integrator.as_deref().unwrap_or("verlet"));
+    }
+    if let Some(v) = map.get_mut("energy_ledger")
+        && v.is_null()
+    {
+        *v = serde_json::json!(defaults.energy_ledger.unwrap_or(true));
     }
 }
 

@@ -33,6 +33,10 @@ pub struct CompressParams {
     /// `verlet` or `paper` (default: the pipeline's).
     #[serde(default)]
     pub integrator: Option<String>,
+    /// Keep the energy ledger and report its balance (default: the pipeline's
+    /// `energy_ledger`, else true).
+    #[serde(default)]
+    pub energy_ledger: Option<bool>,
     /// Width of the inner box at the end, m (the paper: 400).
     pub width: f64,
     /// Height of the inner box at the end, m (the paper: 200).
@@ -74,6 +78,7 @@ pub const KIND: StageKind = StageKind {
     fields: &[
         "dt",
         "integrator",
+        "energy_ledger",
         "width",
         "height",
         "rate",
@@ -137,7 +142,7 @@ pub fn coordination(scene: &Scene) -> f64 {
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: CompressParams = resolved(input)?;
-    let config = scene_config(p.dt, p.integrator.as_deref())?;
+    let config = scene_config(p.dt, p.integrator.as_deref(), p.energy_ledger)?;
     let mut scene = Scene::load(input, config, "compress")?;
     let dt = config.dt;
     let walls: Vec<Vec<u32>> = WALLS.iter().map(|g| scene.group(g)).collect();

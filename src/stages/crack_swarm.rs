@@ -31,6 +31,10 @@ pub struct CrackSwarmParams {
     /// `verlet` or `paper` (default: the pipeline's).
     #[serde(default)]
     pub integrator: Option<String>,
+    /// Keep the energy ledger and report its balance (default: the pipeline's
+    /// `energy_ledger`, else true).
+    #[serde(default)]
+    pub energy_ledger: Option<bool>,
     /// Height of every site, m.
     pub z: f64,
     /// The x of the two cracks of each pair, m, in the order created.
@@ -98,6 +102,7 @@ pub const KIND: StageKind = StageKind {
     fields: &[
         "dt",
         "integrator",
+        "energy_ledger",
         "z",
         "pairs",
         "settle_time",
@@ -113,7 +118,7 @@ pub const KIND: StageKind = StageKind {
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: CrackSwarmParams = resolved(input)?;
-    let config = scene_config(p.dt, p.integrator.as_deref())?;
+    let config = scene_config(p.dt, p.integrator.as_deref(), p.energy_ledger)?;
     let mut scene = Scene::load(input, config, "crack-swarm")?;
     let spacing = scene.spacing();
     let site = |x: f64| Site {

@@ -36,6 +36,10 @@ pub struct CriticalParams {
     /// `verlet` or `paper` (default: the pipeline's).
     #[serde(default)]
     pub integrator: Option<String>,
+    /// Keep the energy ledger and report its balance (default: the pipeline's
+    /// `energy_ledger`, else true).
+    #[serde(default)]
+    pub energy_ledger: Option<bool>,
     /// How long each ramp would take to reach its floor, s (default 1).
     #[serde(default = "one")]
     pub ramp_time: f64,
@@ -114,6 +118,7 @@ pub const KIND: StageKind = StageKind {
     fields: &[
         "dt",
         "integrator",
+        "energy_ledger",
         "ramp_time",
         "cohesion_floor",
         "margin",
@@ -142,7 +147,7 @@ fn ramp(
     lowered: Lowered,
     offset: u64,
 ) -> Result<(f64, Vec<BreakEvent>, f64), StageError> {
-    let config = scene_config(p.dt, p.integrator.as_deref())?;
+    let config = scene_config(p.dt, p.integrator.as_deref(), p.energy_ledger)?;
     let mut scene = Scene::load(input, config, "critical")?;
     let division = p.division as usize;
     let base =
@@ -199,7 +204,7 @@ fn ramp(
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: CriticalParams = resolved(input)?;
-    let config = scene_config(p.dt, p.integrator.as_deref())?;
+    let config = scene_config(p.dt, p.integrator.as_deref(), p.energy_ledger)?;
     let mut scene = Scene::load(input, config, "critical")?;
     let demand = fracture_demand(&scene.sim);
     let steps = (p.ramp_time / config.dt).ceil() as u64;

@@ -43,6 +43,10 @@ pub struct DriveParams {
     /// `verlet` or `paper` (default: the pipeline's).
     #[serde(default)]
     pub integrator: Option<String>,
+    /// Keep the energy ledger and report its balance (default: the pipeline's
+    /// `energy_ledger`, else true).
+    #[serde(default)]
+    pub energy_ledger: Option<bool>,
     /// Signed displacement of the driven group, m: along z for `press` (negative pulls the
     /// bottom down and stretches the model), along x for `preshear`.
     pub displacement: f64,
@@ -127,6 +131,7 @@ impl CheckParams for DriveParams {
 const FIELDS: &[&str] = &[
     "dt",
     "integrator",
+    "energy_ledger",
     "displacement",
     "rate",
     "driven",
@@ -186,7 +191,7 @@ fn drive(
     stage: &'static str,
 ) -> Result<StageOutput, StageError> {
     let p: DriveParams = resolved(input)?;
-    let config = scene_config(p.dt, p.integrator.as_deref())?;
+    let config = scene_config(p.dt, p.integrator.as_deref(), p.energy_ledger)?;
     let mut scene = Scene::load(input, config, stage)?;
     let dt = config.dt;
     for d in 0..scene.sim.materials().len() {

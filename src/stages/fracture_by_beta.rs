@@ -33,6 +33,10 @@ pub struct FractureParams {
     /// `verlet` or `paper` (default: the pipeline's).
     #[serde(default)]
     pub integrator: Option<String>,
+    /// Keep the energy ledger and report its balance (default: the pipeline's
+    /// `energy_ledger`, else true).
+    #[serde(default)]
+    pub energy_ledger: Option<bool>,
     /// How fast beta falls, 1/s.
     pub beta_rate: f64,
     /// How long the run lasts, s.
@@ -79,6 +83,7 @@ pub const KIND: StageKind = StageKind {
     fields: &[
         "dt",
         "integrator",
+        "energy_ledger",
         "beta_rate",
         "duration",
         "base",
@@ -124,7 +129,7 @@ fn linearity(t: &[f64], v: &[f64]) -> f64 {
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: FractureParams = resolved(input)?;
-    let config = scene_config(p.dt, p.integrator.as_deref())?;
+    let config = scene_config(p.dt, p.integrator.as_deref(), p.energy_ledger)?;
     let mut scene = Scene::load(input, config, "fracture-by-beta")?;
     let dt = config.dt;
     let base_group = scene.group(&p.base);

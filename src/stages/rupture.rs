@@ -32,6 +32,10 @@ pub struct RuptureParams {
     /// `verlet` or `paper` (default: the pipeline's).
     #[serde(default)]
     pub integrator: Option<String>,
+    /// Keep the energy ledger and report its balance (default: the pipeline's
+    /// `energy_ledger`, else true).
+    #[serde(default)]
+    pub energy_ledger: Option<bool>,
     /// Where the rupture is incited.
     pub incite: Site,
     /// A strength barrier (none by default).
@@ -85,6 +89,7 @@ pub const KIND: StageKind = StageKind {
     fields: &[
         "dt",
         "integrator",
+        "energy_ledger",
         "incite",
         "barrier",
         "limits",
@@ -147,7 +152,7 @@ pub fn front_figures(
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: RuptureParams = resolved(input)?;
-    let config = scene_config(p.dt, p.integrator.as_deref())?;
+    let config = scene_config(p.dt, p.integrator.as_deref(), p.energy_ledger)?;
     let mut scene = Scene::load(input, config, "rupture")?;
     let material = scene.sim.materials()[0];
     let e = &scene.sim.elements;

@@ -46,10 +46,17 @@ pub struct Scene {
     /// The largest |relative balance error| of the ledger's earlier segments and of the
     /// current one at the guards' checks.
     worst_balance: f64,
+    /// Whether the stage keeps the energy ledger.
+    ledger: bool,
 }
 
-/// The integration settings of a stage: its resolved `dt` and `integrator`.
-pub fn scene_config(dt: Option<f64>, integrator: Option<&str>) -> Result<SceneConfig, StageError> {
+/// The integration settings of a stage: its resolved `dt`, `integrator` and `energy_ledger`
+/// (on unless a stage or the pipeline turns it off).
+pub fn scene_config(
+    dt: Option<f64>,
+    integrator: Option<&str>,
+    energy_ledger: Option<bool>,
+) -> Result<SceneConfig, StageError> {
     let dt = dt.ok_or_else(|| {
         StageError::new("dt is not set: give the stage a dt or the pipeline defaults.dt")
     })?;
@@ -60,15 +67,15 @@ pub fn scene_config(dt: Option<f64>, integrator: Option<&str>) -> Result<SceneCo
     };
     let mut config = SceneConfig::new(dt, 0.0);
     config.integrator = integrator;
+    config.energy_ledger = energy_ledger.unwrap_or(true);
     Ok(config)
 }
 
 impl Scene {
     /// The model of the stage it needs: continued where it stopped if that stage ran it
     /// (its clock is there), else a new simulation of its elements and pore springs. The
-    /// neighbour skin is a tenth of the smallest radius. The energy ledger is on, and the
-    /// guards check the model before the first step: a model that starts with deep overlaps is
-    /// refused.
+    /// neighbour skin is a tenth of the smallest radius. The guards check the model before the
+    /// first step: a model that starts with deep overlaps is refused.
     pub fn load(
         input: &StageInput,
         mut config: SceneConfig,
@@ -121,7 +128,6 @@ impl Scene {
             )));
         }
         config.skin = 0.1 * smallest;
-        config.energy_ledger = true;
         let sim = if fresh {
             Simulation::new(
                 snapshot.elements,
@@ -139,6 +145,7 @@ impl Scene {
             stage,
             guard: Guard::new(GuardLimits::default()),
             worst_balance: 0.0,
+            ledger: config.energy_ledger,
         };
         if let Err(trip) = scene.guard.check(&scene.sim) {
             return Err(StageError::new(format!(
@@ -193,7 +200,7 @@ impl Scene {
     /// it after the change, so that the balance covers what the physics did.
     pub fn restart_ledger(&mut self) {
         self.note_balance();
-        self.sim.set_energy_ledger(true);
+        self.sim.set_energy_ledger(self.ledger);
     }
 
     fn note_balance(&mut self) {

@@ -33,6 +33,10 @@ pub struct SecondCrackParams {
     /// `verlet` or `paper` (default: the pipeline's).
     #[serde(default)]
     pub integrator: Option<String>,
+    /// Keep the energy ledger and report its balance (default: the pipeline's
+    /// `energy_ledger`, else true).
+    #[serde(default)]
+    pub energy_ledger: Option<bool>,
     /// The first crack (the paper: bottom centre); its method is `weaken`.
     pub first: Site,
     /// How long the first crack is left to form before damping, s.
@@ -81,6 +85,7 @@ pub const KIND: StageKind = StageKind {
     fields: &[
         "dt",
         "integrator",
+        "energy_ledger",
         "first",
         "settle_time",
         "rest",
@@ -113,7 +118,7 @@ fn weaken(scene: &mut Scene, site: &Site) -> Vec<usize> {
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: SecondCrackParams = resolved(input)?;
-    let config = scene_config(p.dt, p.integrator.as_deref())?;
+    let config = scene_config(p.dt, p.integrator.as_deref(), p.energy_ledger)?;
     let mut scene = Scene::load(input, config, "second-crack")?;
     let spacing = scene.spacing();
     // the first crack, left to form, then damped to rest

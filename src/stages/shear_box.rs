@@ -40,6 +40,10 @@ pub struct ShearBoxParams {
     /// `verlet` or `paper` (default: the pipeline's).
     #[serde(default)]
     pub integrator: Option<String>,
+    /// Keep the energy ledger and report its balance (default: the pipeline's
+    /// `energy_ledger`, else true).
+    #[serde(default)]
+    pub energy_ledger: Option<bool>,
     /// Shear displacement of the top wall's anchors relative to the bottom's, m.
     pub displacement: f64,
     /// Relative speed of the top and bottom anchors, m/s.
@@ -117,6 +121,7 @@ pub const KIND: StageKind = StageKind {
     fields: &[
         "dt",
         "integrator",
+        "energy_ledger",
         "displacement",
         "rate",
         "stations",
@@ -146,7 +151,7 @@ fn table(name: &str, columns: Vec<(Field, ArrayRef)>) -> Table {
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: ShearBoxParams = resolved(input)?;
-    let config = scene_config(p.dt, p.integrator.as_deref())?;
+    let config = scene_config(p.dt, p.integrator.as_deref(), p.energy_ledger)?;
     let mut scene = Scene::load(input, config, "shear-box")?;
     let dt = config.dt;
     let walls: Vec<u32> = WALLS.iter().flat_map(|g| scene.group(g)).collect();
