@@ -12,7 +12,7 @@
 //! does not restore); we keep (2.2.4b) and apply the restoring sign. See README.md, "Where we
 //! depart from the paper".
 
-use super::energy::{PairEnergy, sliding_loss};
+use super::energy::{PairEnergy, sliding_loss, spring_energy};
 use super::material::ContactConstants;
 
 /// Distance, direction and the relative displacement increments of one pair, computed once and
@@ -140,16 +140,6 @@ pub fn element_contact<const FRICTION: bool, const DASHPOT: bool, const ENERGY: 
     }
     *shear_history = elastic_shear;
     (normal, shear)
-}
-
-/// f^2/(2k), the energy of a spring of stiffness k carrying f (0 for k = 0).
-#[inline(always)]
-pub fn spring_energy(force: f64, stiffness: f64) -> f64 {
-    if stiffness > 0.0 {
-        0.5 * force * force / stiffness
-    } else {
-        0.0
-    }
 }
 
 #[cfg(test)]

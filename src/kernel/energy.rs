@@ -75,6 +75,16 @@ impl PairEnergy {
     }
 }
 
+/// f^2/(2k), the energy of a spring of stiffness k carrying f (0 for k = 0).
+#[inline(always)]
+pub fn spring_energy(force: f64, stiffness: f64) -> f64 {
+    if stiffness > 0.0 {
+        0.5 * force * force / stiffness
+    } else {
+        0.0
+    }
+}
+
 /// What a capped shear spring dissipates: it held `old` and would now hold `trial` but holds
 /// `limit` (>= 0). Over the step the force went from `old` to the cap while the spring
 /// stretched by (trial - old)/k: its work, (old + cap)/2 times that stretch, minus the change

@@ -193,6 +193,7 @@ impl Guard {
                 return Some(trip(
                     sim,
                     "energy balance",
+                    Suspect::Integration,
                     vec![],
                     relative,
                     self.limits.energy_margin,
@@ -241,6 +242,7 @@ impl Guard {
             return Some(trip(
                 sim,
                 "kinetic energy growth",
+                Suspect::Integration,
                 vec![],
                 now / before,
                 self.limits.runaway_factor,
@@ -263,7 +265,15 @@ fn not_finite(sim: &Simulation) -> Option<GuardTrip> {
         ] {
             if !v.is_finite() {
                 let what = format!("element {i} has {name} = {v}");
-                return Some(trip(sim, name, vec![i as u32], v, f64::MAX, &what));
+                return Some(trip(
+                    sim,
+                    name,
+                    Suspect::Integration,
+                    vec![i as u32],
+                    v,
+                    f64::MAX,
+                    &what,
+                ));
             }
         }
     }
@@ -280,10 +290,11 @@ fn large_step(sim: &Simulation, limits: &GuardLimits) -> Option<GuardTrip> {
         }
     }
     let (i, fraction) = worst?;
+    let support = matches!(e.motion[i], Motion::Prescribed { .. });
     let what = format!(
         "{} {i} (radius {} m, at x = {:.4e} m, z = {:.4e} m) moved {:.4e} m in one step, \
          {:.1}% of its radius (the limit is {:.1}%), at {:.4e} m/s",
-        if let Motion::Prescribed { .. } = e.motion[i] {
+        if support {
             "support element"
         } else {
             "element"
@@ -296,9 +307,15 @@ fn large_step(sim: &Simulation, limits: &GuardLimits) -> Option<GuardTrip> {
         100.0 * limits.step_fraction,
         e.vx[i].hypot(e.vz[i])
     );
+    let suspect = if support {
+        Suspect::DrivenSupport
+    } else {
+        Suspect::Ejected
+    };
     Some(trip(
         sim,
         "step displacement",
+        suspect,
         vec![i as u32],
         fraction,
         limits.step_fraction,
@@ -337,13 +354,43 @@ fn deep_overlap(sim: &Simulation, limits: &GuardLimits, first: bool) -> Option<G
         100.0 * limit,
         if first { " before the first step" } else { "" }
     );
-    Some(trip(sim, "overlap", vec![i, j], fraction, limit, &what))
+    let suspect = if first {
+        Suspect::Placement
+    } else {
+        Suspect::Overload
+    };
+    Some(trip(
+        sim,
+        "overlap",
+        suspect,
+        vec![i, j],
+        fraction,
+        limit,
+        &what,
+    ))
 }
 
-/// A trip with the diagnosis: what, when, and the likely cause with the stable dt.
+/// What a guard suspects when dt is within the stability bound.
+#[derive(Clone, Copy, PartialEq)]
+enum Suspect {
+    /// A placement that overlaps before the first step.
+    Placement,
+    /// Loads too large for the contact stiffness.
+    Overload,
+    /// A prescribed support moving too far per step.
+    DrivenSupport,
+    /// An element moving too far per step.
+    Ejected,
+    /// Energy gained: the integrator or the dt.
+    Integration,
+}
+
+/// A trip with the diagnosis: what, when, and the likely cause with the stable dt (a dt above
+/// the bound first, else what the guard suspects).
 fn trip(
     sim: &Simulation,
     quantity: &str,
+    suspect: Suspect,
     elements: Vec<u32>,
     value: f64,
     limit: f64,
@@ -365,20 +412,20 @@ fn trip(
             bound.damping_ratio,
             bound.limit()
         )
-    } else if quantity == "overlap" && what.ends_with("before the first step)") {
+    } else if suspect == Suspect::Placement {
         "Likely cause: the initial placement overlaps; place the elements without overlaps \
          or relax them with conventional DEM (a `compress` stage) before bonding."
             .to_string()
-    } else if quantity == "overlap" {
+    } else if suspect == Suspect::Overload {
         "Likely cause: loads too large for the element stiffness k_en (or too fast a driving \
          rate), so that elements pass into each other."
             .to_string()
-    } else if quantity == "step displacement" && what.starts_with("support element") {
+    } else if suspect == Suspect::DrivenSupport {
         format!(
             "Likely cause: the support is driven too fast for dt = {dt:.4e} s; lower the drive \
              rate or dt so that it moves well under a tenth of its radius per step."
         )
-    } else if quantity == "step displacement" {
+    } else if suspect == Suspect::Ejected {
         format!(
             "Likely cause: an element ejected at high speed, or a dt too large for the motion \
              (dt = {dt:.4e} s is within the stability bound {:.4e} s); a smaller dt resolves it.",

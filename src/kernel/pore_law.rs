@@ -13,8 +13,8 @@
 //! as friction: incremental, capped at mu*f_pn with the dashpot dropped while sliding, like an
 //! element contact (2.4.2). Never tension.
 
-use super::contact_law::{PairGeometry, spring_energy};
-use super::energy::{PairEnergy, sliding_loss};
+use super::contact_law::PairGeometry;
+use super::energy::{PairEnergy, sliding_loss, spring_energy};
 use super::material::Material;
 use super::pore_springs::{BreakCause, PoreState};
 

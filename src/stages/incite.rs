@@ -179,7 +179,7 @@ pub fn run_cracking(
         }
     }
     record(scene, &mut forces);
-    scene.check_finite()?;
+    scene.check_guards()?;
     Ok(RunLog {
         cracks,
         forces,

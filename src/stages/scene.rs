@@ -210,7 +210,7 @@ impl Scene {
     }
 
     /// Runs the guards now (a stage calls it before it hands its model on).
-    pub fn check_finite(&mut self) -> Result<(), StageError> {
+    pub fn check_guards(&mut self) -> Result<(), StageError> {
         self.guard
             .check(&self.sim)
             .map_err(|trip| self.stopped(trip))
@@ -380,7 +380,7 @@ pub fn damp_to_rest(
     decay.cracks = scene.sim.take_break_events();
     scene.sim.set_effects(before);
     scene.sim.set_global_damping(0.0);
-    scene.check_finite()?;
+    scene.check_guards()?;
     Ok(decay)
 }
 
