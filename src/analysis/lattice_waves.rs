@@ -7,7 +7,7 @@
 //! opens and k = k_pn, so Vp/sqrt(2) for Table 6.1. A long transverse wave sees the shear
 //! springs through the rolling of the discs: in uniform shear each disc turns by half the
 //! relative offset, each bond carries half of it, and the speed is d*sqrt(k_s/(2m)) with
-//! k_s = k_es + k_ps (touching) or k_ps (open). `tests/wave_speed.rs` checks the chain formula
+//! k_s = k_es + k_ps (touching) or k_ps (open). `tests/it/wave_speed.rs` checks the chain formula
 //! against a simulated pulse.
 
 use crate::kernel::Material;

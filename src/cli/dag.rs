@@ -1,32 +1,27 @@
 //! `edem-pipe dag`: the stages and what they need, as text or Graphviz dot.
 
-use std::path::Path;
+use std::fmt::Write as _;
 
-use super::{Exit, load};
+use super::Loaded;
 
-/// Prints the graph.
-pub fn dag(pipeline: &Path, dot: bool) -> Exit {
-    let loaded = match load(pipeline, None) {
-        Ok(l) => l,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Exit::BadInput;
-        }
-    };
+/// The graph as text (`stage (kind) <- needs`) or as Graphviz dot.
+pub fn dag(loaded: &Loaded, dot: bool) -> String {
     let p = &loaded.pipeline;
+    let mut out = String::new();
     if dot {
-        println!("digraph \"{}\" {{", p.name);
+        let _ = writeln!(out, "digraph \"{}\" {{", p.name);
         for s in &loaded.dag.order {
             let stage = &p.stages[*s];
-            println!(
+            let _ = writeln!(
+                out,
                 "  \"{}\" [label=\"{}\\n({})\"];",
                 stage.name, stage.name, stage.kind.name
             );
             for need in &stage.needs {
-                println!("  \"{need}\" -> \"{}\";", stage.name);
+                let _ = writeln!(out, "  \"{need}\" -> \"{}\";", stage.name);
             }
         }
-        println!("}}");
+        out.push_str("}\n");
     } else {
         for s in &loaded.dag.order {
             let stage = &p.stages[*s];
@@ -35,8 +30,8 @@ pub fn dag(pipeline: &Path, dot: bool) -> Exit {
             } else {
                 format!(" <- {}", stage.needs.join(", "))
             };
-            println!("{} ({}){needs}", stage.name, stage.kind.name);
+            let _ = writeln!(out, "{} ({}){needs}", stage.name, stage.kind.name);
         }
     }
-    Exit::Ok
+    out
 }

@@ -4,9 +4,10 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use super::{Exit, load};
-use crate::golden::check::{compare, golden_files, table, updated};
+use super::{CliError, load, note, print};
 use crate::pipeline::executor::{self, RunOptions, Status};
+use crate::pipeline::golden::check::{compare, golden_files, table, updated};
+use crate::pipeline::golden::file::GoldenFile;
 
 /// Options of `golden`.
 pub struct GoldenArgs {
@@ -23,29 +24,16 @@ pub struct GoldenArgs {
 }
 
 /// Runs `golden check` or `golden update`.
-pub fn golden(args: &GoldenArgs) -> Exit {
-    let loaded = match load(&args.pipeline, args.cache.as_deref()) {
-        Ok(l) => l,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Exit::BadInput;
-        }
-    };
-    let files = match golden_files(&args.golden, &loaded.pipeline.name) {
-        Ok(f) if f.is_empty() => {
-            eprintln!(
-                "error: {}: no golden file pins pipeline '{}'",
-                args.golden.display(),
-                loaded.pipeline.name
-            );
-            return Exit::BadInput;
-        }
-        Ok(f) => f,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Exit::BadInput;
-        }
-    };
+pub fn golden(args: &GoldenArgs) -> Result<(), CliError> {
+    let loaded = load(&args.pipeline, args.cache.as_deref())?;
+    let files = golden_files(&args.golden, &loaded.pipeline.name)?;
+    if files.is_empty() {
+        return Err(CliError::Usage(format!(
+            "{}: no golden file pins pipeline '{}'",
+            args.golden.display(),
+            loaded.pipeline.name
+        )));
+    }
     let options = RunOptions {
         only: Vec::new(),
         force: Vec::new(),
@@ -56,27 +44,21 @@ pub fn golden(args: &GoldenArgs) -> Exit {
     };
     let progress = super::progress::Progress::new(true);
     let advance = |stage: &str, done: u64, total: u64| progress.advance(stage, done, total);
-    let reports = match executor::run(
+    let reports = executor::run(
         &loaded.pipeline,
         &loaded.dag,
         &loaded.store,
         &options,
         &|_| {},
         &advance,
-    ) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Exit::StageFailed;
-        }
-    };
+    )?;
     let mut objects = HashMap::new();
     for r in &reports {
         match &r.status {
-            Status::Cached | Status::Ran => {
+            Status::Cached | Status::Ran(_) => {
                 objects.insert(r.stage.clone(), loaded.store.object_dir(&r.key));
             }
-            Status::Failed(m) => eprintln!("stage {} failed: {m}", r.stage),
+            Status::Failed(_, m) => note(&format!("stage {} failed: {m}", r.stage)),
             _ => {}
         }
     }
@@ -84,45 +66,46 @@ pub fn golden(args: &GoldenArgs) -> Exit {
         return update(&files, &objects);
     }
     let rows = compare(&files, &objects);
-    print!("{}", table(&rows));
     let failed = rows.iter().filter(|r| !r.pass).count();
-    println!(
-        "{} figures in {} golden files: {} pass, {failed} FAIL",
+    print(&format!(
+        "{}{} figures in {} golden files: {} pass, {failed} FAIL\n",
+        table(&rows),
         rows.len(),
         files.len(),
         rows.len() - failed
-    );
+    ))?;
     if failed > 0 {
-        Exit::StageFailed
+        Err(CliError::GoldenFailed(failed))
     } else {
-        Exit::Ok
+        Ok(())
     }
 }
 
 fn update(
-    files: &[(PathBuf, crate::golden::file::GoldenFile)],
+    files: &[(PathBuf, GoldenFile)],
     objects: &HashMap<String, PathBuf>,
-) -> Exit {
+) -> Result<(), CliError> {
     for (path, file) in files {
         let (new, moved) = updated(file, objects);
         if moved.is_empty() {
-            println!("{}: nothing moved", path.display());
+            print(&format!("{}: nothing moved\n", path.display()))?;
             continue;
         }
-        println!("{}:", path.display());
+        let mut text = format!("{}:\n", path.display());
         for line in &moved {
-            println!("  {line}");
+            text.push_str(&format!("  {line}\n"));
         }
-        if let Err(e) = write(path, &new) {
-            eprintln!("error: {}: {e}", path.display());
-            return Exit::StageFailed;
-        }
+        print(&text)?;
+        write(path, &new).map_err(|error| CliError::Io {
+            path: path.display().to_string(),
+            error,
+        })?;
     }
-    Exit::Ok
+    Ok(())
 }
 
 /// Writes a golden file through a temporary file and a rename.
-fn write(path: &Path, file: &crate::golden::file::GoldenFile) -> std::io::Result<()> {
+fn write(path: &Path, file: &GoldenFile) -> std::io::Result<()> {
     let text = serde_yaml::to_string(file).map_err(std::io::Error::other)?;
     let header = "# Golden figures: edem-pipe golden check compares, edem-pipe golden update rewrites the\n\
                   # values (tolerances and reasons are kept). See README.md, \"Golden files\".\n";

@@ -1,5 +1,8 @@
-//! The command line: one file per verb. Exit codes: 0 ok, 1 a stage failed, 2 bad input.
+//! The command line: one file per verb, each returning its output as text or a [`CliError`];
+//! [`dispatch`] runs the verb, `main.rs` prints the error once and sets the exit code
+//! ([`Exit`]). A closed stdout (`edem-pipe status ... | head`) ends the command quietly.
 
+pub mod args;
 pub mod dag;
 pub mod gc;
 pub mod golden;
@@ -8,12 +11,17 @@ pub mod run;
 pub mod show;
 pub mod timestep;
 
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
+use self::args::{Command, GoldenAction, IntegratorArg};
 use crate::pipeline::dag::{self as graph, Dag};
+use crate::pipeline::executor::RunError;
+use crate::pipeline::golden::check::GoldenError;
 use crate::pipeline::input_error::InputError;
 use crate::pipeline::spec::{self, Pipeline};
 use crate::pipeline::store::Store;
+use crate::words::suggestion;
 
 /// Exit codes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,6 +32,84 @@ pub enum Exit {
     StageFailed = 1,
     /// Bad input: nothing was written.
     BadInput = 2,
+}
+
+/// Why a command did not do what was asked.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// A bad pipeline file or option.
+    #[error("{0}")]
+    BadInput(#[from] InputError),
+    /// A bad golden file.
+    #[error("{0}")]
+    Golden(#[from] GoldenError),
+    /// Bad arguments, in words.
+    #[error("{0}")]
+    Usage(String),
+    /// Stages failed (the run table says which and why).
+    #[error("{0} of the stages failed")]
+    StagesFailed(usize),
+    /// Golden figures moved out of their tolerance (the table says which).
+    #[error("{0} golden figures FAIL")]
+    GoldenFailed(usize),
+    /// A stage that is not in the cache.
+    #[error("stage '{stage}' is not in the cache ({reason}): run it first")]
+    NotCached {
+        /// The stage.
+        stage: String,
+        /// Why it would run.
+        reason: String,
+    },
+    /// The cache could not be read or written.
+    #[error("{0}")]
+    Run(#[from] RunError),
+    /// A file could not be read or written.
+    #[error("{path}: {error}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Why.
+        error: io::Error,
+    },
+    /// Whoever read the output stopped reading: nothing more to say.
+    #[error("stdout closed")]
+    ClosedStdout,
+}
+
+impl CliError {
+    /// The exit code.
+    pub fn exit(&self) -> Exit {
+        match self {
+            CliError::BadInput(_) | CliError::Golden(_) | CliError::Usage(_) => Exit::BadInput,
+            CliError::ClosedStdout => Exit::Ok,
+            _ => Exit::StageFailed,
+        }
+    }
+
+    /// Whether main prints it (the run and golden tables already said what failed; a closed
+    /// stdout has no one to tell).
+    pub fn worth_printing(&self) -> bool {
+        !matches!(self, CliError::ClosedStdout)
+    }
+}
+
+/// Writes `text` to stdout; a reader that went away is [`CliError::ClosedStdout`], not a panic.
+pub fn print(text: &str) -> Result<(), CliError> {
+    let mut out = io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|e| match e.kind() {
+            io::ErrorKind::BrokenPipe => CliError::ClosedStdout,
+            _ => CliError::Io {
+                path: "stdout".into(),
+                error: e,
+            },
+        })
+}
+
+/// Writes a line to stderr, never panicking.
+pub fn note(line: &str) {
+    let _ = writeln!(io::stderr().lock(), "{line}");
 }
 
 /// The environment variable that sets the cache directory.
@@ -76,10 +162,7 @@ pub fn check_stage_names(
 ) -> Result<(), InputError> {
     for name in names {
         if !loaded.pipeline.stages.iter().any(|s| &s.name == name) {
-            let hint = crate::pipeline::input_error::suggestion(
-                name,
-                loaded.pipeline.stages.iter().map(|s| s.name.as_str()),
-            );
+            let hint = suggestion(name, loaded.pipeline.stages.iter().map(|s| s.name.as_str()));
             return Err(InputError::at(
                 &loaded.pipeline.file,
                 (0, 0),
@@ -88,4 +171,79 @@ pub fn check_stage_names(
         }
     }
     Ok(())
+}
+
+/// The threads to use: as given, else every core.
+fn threads(t: Option<usize>) -> usize {
+    t.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// Runs one verb.
+pub fn dispatch(command: Command) -> Result<(), CliError> {
+    match command {
+        Command::Run {
+            pipeline,
+            only,
+            force,
+            dry_run,
+            jobs,
+            threads: t,
+            cache,
+            quiet,
+        } => run::run(&run::RunArgs {
+            pipeline,
+            only,
+            force,
+            dry_run,
+            jobs,
+            threads: threads(t),
+            cache,
+            quiet,
+        }),
+        Command::Status { pipeline, cache } => run::run(&run::RunArgs {
+            pipeline,
+            only: vec![],
+            force: vec![],
+            dry_run: true,
+            jobs: 1,
+            threads: 1,
+            cache,
+            quiet: false,
+        }),
+        Command::Dag { pipeline, dot } => print(&dag::dag(&load(&pipeline, None)?, dot)),
+        Command::Show {
+            pipeline,
+            stage,
+            cache,
+        } => print(&show::show(&pipeline, &stage, cache.as_deref())?),
+        Command::Gc {
+            pipelines,
+            cache,
+            dry_run,
+        } => print(&gc::gc(&pipelines, cache.as_deref(), dry_run)?),
+        Command::Golden { action } => {
+            let (pipeline, options, update) = match action {
+                GoldenAction::Check { pipeline, options } => (pipeline, options, false),
+                GoldenAction::Update { pipeline, options } => (pipeline, options, true),
+            };
+            golden::golden(&golden::GoldenArgs {
+                pipeline,
+                golden: options.golden,
+                cache: options.cache,
+                threads: threads(options.threads),
+                update,
+            })
+        }
+        Command::Timestep {
+            rows,
+            columns,
+            dt,
+            integrator,
+        } => print(&timestep::timestep(
+            rows,
+            columns,
+            dt,
+            integrator == IntegratorArg::Paper,
+        )?),
+    }
 }

@@ -1,9 +1,10 @@
 //! `edem-pipe run` and `edem-pipe status`.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use super::{Exit, check_stage_names, load};
-use crate::pipeline::executor::{self, RunOptions, Status};
+use super::{CliError, check_stage_names, load, note, print};
+use crate::pipeline::executor::{self, RunOptions, StageReport, Status};
 
 /// Options of `run`.
 pub struct RunArgs {
@@ -25,21 +26,11 @@ pub struct RunArgs {
     pub quiet: bool,
 }
 
-/// Runs a pipeline and prints the run table.
-pub fn run(args: &RunArgs) -> Exit {
-    let loaded = match load(&args.pipeline, args.cache.as_deref()) {
-        Ok(l) => l,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Exit::BadInput;
-        }
-    };
-    for (names, option) in [(&args.only, "--only"), (&args.force, "--force")] {
-        if let Err(e) = check_stage_names(&loaded, names, option) {
-            eprintln!("error: {e}");
-            return Exit::BadInput;
-        }
-    }
+/// Runs a pipeline and prints the run table; stages that failed make it an error.
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    let loaded = load(&args.pipeline, args.cache.as_deref())?;
+    check_stage_names(&loaded, &args.only, "--only")?;
+    check_stage_names(&loaded, &args.force, "--force")?;
     let options = RunOptions {
         only: args.only.clone(),
         force: args.force.clone(),
@@ -51,45 +42,49 @@ pub fn run(args: &RunArgs) -> Exit {
     let quiet = args.quiet;
     let log = move |line: &str| {
         if !quiet {
-            eprintln!("{line}");
+            note(line);
         }
     };
     let progress = super::progress::Progress::new(args.quiet || args.dry_run);
     let advance = |stage: &str, done: u64, total: u64| progress.advance(stage, done, total);
-    let reports = match executor::run(
+    let reports = executor::run(
         &loaded.pipeline,
         &loaded.dag,
         &loaded.store,
         &options,
         &log,
         &advance,
-    ) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Exit::StageFailed;
-        }
-    };
-    println!(
-        "{:<16} {:<10} {:>9}  key figure / reason",
+    )?;
+    print(&run_table(&reports))?;
+    match reports
+        .iter()
+        .filter(|r| matches!(r.status, Status::Failed(..)))
+        .count()
+    {
+        0 => Ok(()),
+        n => Err(CliError::StagesFailed(n)),
+    }
+}
+
+/// The run table: stage, status, wall seconds, and the key figure and reason.
+pub fn run_table(reports: &[StageReport]) -> String {
+    let mut out = format!(
+        "{:<16} {:<10} {:>9}  key figure / reason\n",
         "stage", "status", "seconds"
     );
-    let mut failed = false;
-    for r in &reports {
+    for r in reports {
         let (status, detail) = match &r.status {
             Status::Cached => ("cached", r.key_figure.clone()),
-            Status::Ran => ("ran", format!("{} ({})", r.key_figure, r.reason)),
-            Status::WouldRun => ("would run", r.reason.clone()),
-            Status::Skipped => ("skipped", r.reason.clone()),
-            Status::Failed(m) => {
-                failed = true;
-                ("FAILED", m.clone())
-            }
+            Status::Ran(reason) => ("ran", format!("{} ({reason})", r.key_figure)),
+            Status::WouldRun(reason) => ("would run", reason.to_string()),
+            Status::Skipped => ("skipped", "a stage it needs failed".to_string()),
+            Status::Failed(_, message) => ("FAILED", message.clone()),
         };
-        println!(
+        let _ = writeln!(
+            out,
             "{:<16} {:<10} {:>9.3}  {}",
             r.stage, status, r.seconds, detail
         );
     }
-    if failed { Exit::StageFailed } else { Exit::Ok }
+    out
 }

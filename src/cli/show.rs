@@ -1,86 +1,78 @@
 //! `edem-pipe show PIPELINE STAGE`: the stage's manifest, its tables with schemas and row
-//! counts, and its summary row.
+//! counts, and its figures with their units and meanings.
 
+use std::fmt::Write as _;
 use std::path::Path;
 
-use arrow_array::cast::AsArray;
-use arrow_array::types::{Float64Type, Int64Type};
-use arrow_schema::DataType;
-
-use super::{Exit, check_stage_names, load};
+use super::{CliError, check_stage_names, load};
 use crate::pipeline::executor::{self, Status, load_tables, read_manifest};
+use crate::tables::summary::{self, Declaration, Value};
 
-/// Prints what the cache holds for a stage.
-pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Exit {
-    let loaded = match load(pipeline, cache) {
-        Ok(l) => l,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Exit::BadInput;
-        }
-    };
-    if let Err(e) = check_stage_names(&loaded, &[stage.to_string()], "show") {
-        eprintln!("error: {e}");
-        return Exit::BadInput;
-    }
-    let reports = match executor::plan(
+/// What the cache holds for a stage, as text.
+pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Result<String, CliError> {
+    let loaded = load(pipeline, cache)?;
+    check_stage_names(&loaded, &[stage.to_string()], "show")?;
+    let reports = executor::plan(
         &loaded.pipeline,
         &loaded.dag,
         &loaded.store,
         &[stage.to_string()],
-    ) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Exit::StageFailed;
-        }
-    };
+    )?;
     let Some(report) = reports.iter().find(|r| r.stage == stage) else {
-        return Exit::StageFailed;
+        return Err(CliError::Usage(format!("no stage '{stage}'")));
     };
-    if report.status != Status::Cached {
-        eprintln!(
-            "stage '{stage}' is not in the cache ({}): run it first",
-            report.reason
-        );
-        return Exit::StageFailed;
+    if let Status::WouldRun(reason) = &report.status {
+        return Err(CliError::NotCached {
+            stage: stage.to_string(),
+            reason: reason.to_string(),
+        });
     }
     let dir = loaded.store.object_dir(&report.key);
-    let (manifest, tables) = match (read_manifest(&dir), load_tables(&dir)) {
-        (Ok(m), Ok(t)) => (m, t),
-        (Err(e), _) | (_, Err(e)) => {
-            eprintln!("error: {}: {e}", dir.display());
-            return Exit::StageFailed;
-        }
+    let io = |error| CliError::Io {
+        path: dir.display().to_string(),
+        error,
     };
-    println!(
+    let manifest = read_manifest(&dir).map_err(io)?;
+    let tables = load_tables(&dir).map_err(io)?;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
         "stage {stage} ({}), key {}",
         manifest["kind"].as_str().unwrap_or(""),
         report.key
     );
-    println!("object {}", dir.display());
-    println!(
+    let _ = writeln!(out, "object {}", dir.display());
+    let _ = writeln!(
+        out,
         "manifest:\n{}",
         serde_json::to_string_pretty(&manifest).unwrap_or_default()
     );
     for t in &tables {
-        println!("table {} ({} rows)", t.name, t.batch.num_rows());
+        let _ = writeln!(out, "table {} ({} rows)", t.name, t.batch.num_rows());
         for f in t.batch.schema().fields() {
-            println!("  {:<20} {}", f.name(), f.data_type());
+            let _ = writeln!(out, "  {:<20} {}", f.name(), f.data_type());
         }
     }
-    if let Some(summary) = tables.iter().find(|t| t.name == "summary") {
-        println!("summary:");
-        for (k, f) in summary.batch.schema().fields().iter().enumerate() {
-            let c = summary.batch.column(k);
-            let value = match f.data_type() {
-                DataType::Float64 => format!("{}", c.as_primitive::<Float64Type>().value(0)),
-                DataType::Int64 => format!("{}", c.as_primitive::<Int64Type>().value(0)),
-                DataType::Utf8 => c.as_string::<i32>().value(0).to_string(),
-                other => format!("({other})"),
+    let declared: Vec<Declaration> =
+        serde_json::from_value(manifest["figures"].clone()).unwrap_or_default();
+    if let Some(table) = tables.iter().find(|t| t.name == "summary") {
+        out.push_str("figures:\n");
+        for f in table.batch.schema().fields() {
+            let value = match summary::value(&table.batch, f.name()) {
+                Some(Value::Number(v)) => v.to_string(),
+                Some(Value::Count(c)) => c.to_string(),
+                Some(Value::Text(t)) => t,
+                None => format!("({})", f.data_type()),
             };
-            println!("  {:<20} {value}", f.name());
+            let d = declared.iter().find(|d| &d.name == f.name());
+            let unit = d.map_or("", |d| d.unit.as_str());
+            let unit = if unit == "1" { "" } else { unit };
+            let meaning = d.map_or("", |d| d.meaning.as_str());
+            let _ = writeln!(out, "  {:<40} {value} {unit}", f.name());
+            if !meaning.is_empty() {
+                let _ = writeln!(out, "  {:<40} {meaning}", "");
+            }
         }
     }
-    Exit::Ok
+    Ok(out)
 }

@@ -1,16 +1,19 @@
 //! `edem-pipe timestep`: the stability bound of the paper's section-6 fault model (Table 6.1)
 //! for a time step.
 
-use super::Exit;
+use std::fmt::Write as _;
+
+use super::CliError;
 use crate::kernel::{
     Integrator, LatticeSupports, Material, PoreSpringSet, SceneConfig, Simulation, square_lattice,
 };
 
-/// Prints the bound and whether `dt` is accepted.
-pub fn timestep(rows: usize, columns: usize, dt: f64, paper: bool) -> Exit {
+/// The bound and whether `dt` is accepted, as text; a `dt` above it is refused.
+pub fn timestep(rows: usize, columns: usize, dt: f64, paper: bool) -> Result<String, CliError> {
     if rows == 0 || columns == 0 || rows.saturating_mul(columns) > 10_000_000 {
-        eprintln!("error: --rows and --columns must be >= 1 with at most 1e7 elements");
-        return Exit::BadInput;
+        return Err(CliError::Usage(
+            "--rows and --columns must be >= 1 with at most 1e7 elements".into(),
+        ));
     }
     let material = Material::paper_table_6_1();
     let lattice = square_lattice(
@@ -30,26 +33,28 @@ pub fn timestep(rows: usize, columns: usize, dt: f64, paper: bool) -> Exit {
         Integrator::Verlet
     };
     config.allow_unstable_dt = true;
-    let sim = match Simulation::new(lattice.elements, pores, vec![material], config) {
-        Ok(sim) => sim,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Exit::BadInput;
-        }
-    };
+    let sim = Simulation::new(lattice.elements, pores, vec![material], config)
+        .map_err(|e| CliError::Usage(e.to_string()))?;
     let bound = sim.stability();
-    println!("Table 6.1 fault model, {rows} x {columns} discs of radius 2.5 m");
-    println!(
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Table 6.1 fault model, {rows} x {columns} discs of radius 2.5 m"
+    );
+    let _ = writeln!(
+        out,
         "  density rho = {:.2} kg/m^2 (from Vp = 3.05 km/s)",
         material.density
     );
-    println!("  element mass = {:.1} kg", material.disc_mass(2.5));
-    println!("  pore springs = {}", sim.pore_springs.len());
-    println!(
+    let _ = writeln!(out, "  element mass = {:.1} kg", material.disc_mass(2.5));
+    let _ = writeln!(out, "  pore springs = {}", sim.pore_springs.len());
+    let _ = writeln!(
+        out,
         "  paper's rule D_min/V (3.3.1) = {:.4e} s",
         bound.dt_paper_rule
     );
-    println!(
+    let _ = writeln!(
+        out,
         "  stability bound ({}) = {:.4e} s (omega_max {:.1} rad/s, damping ratio {:.3})",
         bound.integrator.name(),
         bound.dt_max,
@@ -58,12 +63,12 @@ pub fn timestep(rows: usize, columns: usize, dt: f64, paper: bool) -> Exit {
     );
     match bound.refusal(dt) {
         None => {
-            println!("  dt = {dt:.4e} s: accepted");
-            Exit::Ok
+            let _ = writeln!(out, "  dt = {dt:.4e} s: accepted");
+            Ok(out)
         }
         Some(message) => {
-            eprintln!("error: {message}");
-            Exit::BadInput
+            super::print(&out)?;
+            Err(CliError::Usage(message))
         }
     }
 }

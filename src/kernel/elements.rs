@@ -4,6 +4,7 @@
 //! counterclockwise. Velocities are those of the integrator in use: the paper's scheme stores
 //! v(t), the leapfrog scheme v(t - dt/2) (see `integrators.rs`).
 
+use super::error::KernelError;
 use super::material::Material;
 
 /// How an element moves.
@@ -130,7 +131,7 @@ impl ElementSet {
     }
 
     /// Checks lengths, finiteness and ranges; the message names the element and the quantity.
-    pub fn validate(&self, divisions: usize) -> Result<(), String> {
+    pub fn validate(&self, divisions: usize) -> Result<(), KernelError> {
         let n = self.len();
         let lengths = [
             self.z.len(),
@@ -148,9 +149,9 @@ impl ElementSet {
             self.motion.len(),
         ];
         if lengths.iter().any(|&l| l != n) {
-            return Err(format!(
+            return Err(KernelError::Invalid(format!(
                 "element arrays differ in length: {n} and {lengths:?}"
-            ));
+            )));
         }
         for i in 0..n {
             let state = [
@@ -163,7 +164,9 @@ impl ElementSet {
             ];
             for (name, value) in state {
                 if !value.is_finite() {
-                    return Err(format!("element {i}: {name} = {value} is not finite"));
+                    return Err(KernelError::Invalid(format!(
+                        "element {i}: {name} = {value} is not finite"
+                    )));
                 }
             }
             let positive = [
@@ -173,16 +176,16 @@ impl ElementSet {
             ];
             for (name, value) in positive {
                 if !(value.is_finite() && value > 0.0) {
-                    return Err(format!(
+                    return Err(KernelError::Invalid(format!(
                         "element {i}: {name} = {value} must be finite and > 0"
-                    ));
+                    )));
                 }
             }
             if self.division[i] as usize >= divisions {
-                return Err(format!(
+                return Err(KernelError::Invalid(format!(
                     "element {i}: division {} but the model has {divisions} divisions",
                     self.division[i]
-                ));
+                )));
             }
         }
         Ok(())

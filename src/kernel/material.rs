@@ -42,25 +42,6 @@ pub struct Material {
     pub friction: f64,
 }
 
-/// Wave speeds and splitting ratios from which paper section 3.1 derives the constants.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WaveSpeedMaterial {
-    /// rho, kg/m^2.
-    pub density: f64,
-    /// Vp, m/s (3.1.2a).
-    pub p_wave_speed: f64,
-    /// Vs, m/s (3.1.2b).
-    pub s_wave_speed: f64,
-    /// s_n = k_pn / k_en, 0..=1 (3.1.3a, c).
-    pub normal_split: f64,
-    /// s_s = k_ps / k_es, 0..=1 (3.1.3b, d).
-    pub shear_split: f64,
-    /// xi_en, damping ratio of normal dashpots (3.1.6a, c).
-    pub normal_damping_ratio: f64,
-    /// xi_es, damping ratio of tangential dashpots (3.1.6b, d).
-    pub shear_damping_ratio: f64,
-}
-
 impl Material {
     /// The names of the fields, in the order of [`Material::values`].
     pub const FIELDS: [&'static str; 13] = [
@@ -78,6 +59,28 @@ impl Material {
         "cohesion",
         "friction",
     ];
+
+    /// The paper's symbol of each field, in the order of [`Material::FIELDS`]: what pipeline
+    /// files may write instead of the name, and what messages call a field the user did not
+    /// write.
+    pub const SYMBOLS: [&'static str; 13] = [
+        "rho", "k_en", "k_es", "c_en", "c_es", "k_pn", "k_ps", "c_pn", "c_ps", "alpha", "beta",
+        "C", "mu",
+    ];
+
+    /// The unit of each field, in the order of [`Material::FIELDS`].
+    pub const UNITS: [&'static str; 13] = [
+        "kg/m^2", "N/m", "N/m", "N s/m", "N s/m", "N/m", "N/m", "N s/m", "N s/m", "1", "1", "N",
+        "1",
+    ];
+
+    /// The field named `name` or written as its symbol.
+    pub fn field_index(name: &str) -> Option<usize> {
+        Material::FIELDS
+            .iter()
+            .position(|f| *f == name)
+            .or_else(|| Material::SYMBOLS.iter().position(|s| *s == name))
+    }
 
     /// Every field, in the order of [`Material::FIELDS`].
     pub fn values(&self) -> [f64; 13] {
@@ -154,38 +157,6 @@ impl Material {
         4.0 * composite_normal_stiffness / (PI * p_wave_speed * p_wave_speed)
     }
 
-    /// Constants from wave speeds, section 3.1: KN and KS from (3.1.2), split into element and
-    /// pore parts (3.1.4), dashpots from damping ratios (3.1.6) for elements of mass
-    /// `reference_mass` (the paper's m in 3.1.5). Strength parameters are passed through.
-    pub fn from_wave_speeds(
-        waves: WaveSpeedMaterial,
-        reference_mass: f64,
-        strength: Strength,
-    ) -> Material {
-        let kn = 0.25 * PI * waves.density * waves.p_wave_speed.powi(2); // (3.1.2a)
-        let ks = 0.25 * PI * waves.density * waves.s_wave_speed.powi(2); // (3.1.2b)
-        let k_en = kn / (1.0 + waves.normal_split); // (3.1.4a)
-        let k_pn = kn * waves.normal_split / (1.0 + waves.normal_split); // (3.1.4b)
-        let k_es = ks / (1.0 + waves.shear_split); // (3.1.4c)
-        let k_ps = ks * waves.shear_split / (1.0 + waves.shear_split); // (3.1.4d)
-        let dashpot = |ratio: f64, k: f64| 2.0 * ratio * (reference_mass * k).sqrt();
-        Material {
-            density: waves.density,
-            element_normal_stiffness: k_en,
-            element_shear_stiffness: k_es,
-            element_normal_damping: dashpot(waves.normal_damping_ratio, k_en), // (3.1.6a)
-            element_shear_damping: dashpot(waves.shear_damping_ratio, k_es),   // (3.1.6b)
-            pore_normal_stiffness: k_pn,
-            pore_shear_stiffness: k_ps,
-            pore_normal_damping: dashpot(waves.normal_damping_ratio, k_pn), // (3.1.6c)
-            pore_shear_damping: dashpot(waves.shear_damping_ratio, k_ps),   // (3.1.6d)
-            bond_reach: strength.bond_reach,
-            critical_strain: strength.critical_strain,
-            cohesion: strength.cohesion,
-            friction: strength.friction,
-        }
-    }
-
     /// Table 6.1 of the paper (the section-6 fault model) as printed, with the density derived
     /// from Vp = 3.05 km/s (see [`Material::density_for_p_wave_speed`]). Note: c_en = 2.0e7 N s/m
     /// as printed; it damps every contact about five times over-critically and is probably a
@@ -210,42 +181,74 @@ impl Material {
         }
     }
 
-    /// Checks that every parameter is finite and in range; the message names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        // Everything but beta must be finite and >= 0, the density > 0.
-        let fields = Material::FIELDS
-            .iter()
-            .zip(self.values())
-            .filter(|(name, _)| **name != "critical_strain")
-            .map(|(name, value)| (*name, value, *name != "density"));
-        for (name, value, zero_ok) in fields {
-            if !value.is_finite() || value < 0.0 || (!zero_ok && value == 0.0) {
-                let want = if zero_ok { ">= 0" } else { "> 0" };
-                return Err(format!("{name} = {value}: must be finite and {want}"));
-            }
+    /// Table 4.2.2 of the paper (the crust model of section 4). Its density is not printed; we
+    /// use the one Table 6.1's constants imply (246.4 kg/m^2) so the two models share a mass
+    /// scale.
+    pub fn paper_table_4_2_2() -> Material {
+        Material {
+            density: Material::paper_table_6_1().density,
+            element_normal_stiffness: 9.0e8,
+            element_shear_stiffness: 3.0e8,
+            element_normal_damping: 2.0e6,
+            element_shear_damping: 1.2e6,
+            pore_normal_stiffness: 9.0e7,
+            pore_shear_stiffness: 3.0e7,
+            pore_normal_damping: 0.0,
+            pore_shear_damping: 0.0,
+            bond_reach: 1.1,
+            critical_strain: 1.1,
+            cohesion: 5.0e12,
+            friction: 2.0,
         }
-        if !(self.critical_strain.is_finite() && self.critical_strain > 1.0) {
-            return Err(format!(
-                "critical_strain = {}: beta must be finite and > 1 (R >= beta*L breaks, 2.4.4)",
-                self.critical_strain
-            ));
+    }
+
+    /// Checks that every parameter is finite and in range; the error names the field.
+    pub fn validate(&self) -> Result<(), MaterialError> {
+        for (k, value) in self.values().into_iter().enumerate() {
+            let requirement = match Material::FIELDS[k] {
+                "density" if !(value.is_finite() && value > 0.0) => "finite and > 0",
+                "critical_strain" if !(value.is_finite() && value > 1.0) => {
+                    "finite and > 1 (an intact pore spring cracks when R >= beta*L, 2.4.4)"
+                }
+                "density" | "critical_strain" => continue,
+                _ if !(value.is_finite() && value >= 0.0) => "finite and >= 0",
+                _ => continue,
+            };
+            return Err(MaterialError {
+                field: Material::FIELDS[k],
+                symbol: Material::SYMBOLS[k],
+                value,
+                requirement,
+            });
         }
         Ok(())
     }
 }
 
-/// Strength parameters that section 3.1 does not derive: alpha, beta, C and mu.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Strength {
-    /// alpha (2.4.1).
-    pub bond_reach: f64,
-    /// beta (2.4.4).
-    pub critical_strain: f64,
-    /// C, N (2.4.5).
-    pub cohesion: f64,
-    /// mu (2.2.11b, 2.4.5).
-    pub friction: f64,
+/// A material parameter out of range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialError {
+    /// The field (one of [`Material::FIELDS`]).
+    pub field: &'static str,
+    /// Its symbol in the paper (one of [`Material::SYMBOLS`]).
+    pub symbol: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// What it must be.
+    pub requirement: &'static str,
 }
+
+impl std::fmt::Display for MaterialError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} = {}: must be {}",
+            self.symbol, self.value, self.requirement
+        )
+    }
+}
+
+impl std::error::Error for MaterialError {}
 
 /// Constants of an element contact (element springs, dashpots and friction, 2.2.5-2.2.12).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -307,31 +310,6 @@ mod tests {
     }
 
     #[test]
-    fn wave_speed_constants_reproduce_the_wave_speeds() {
-        let waves = WaveSpeedMaterial {
-            density: 2650.0,
-            p_wave_speed: 3000.0,
-            s_wave_speed: 1700.0,
-            normal_split: 0.1,
-            shear_split: 0.1,
-            normal_damping_ratio: 0.5,
-            shear_damping_ratio: 0.5,
-        };
-        let strength = Strength {
-            bond_reach: 1.1,
-            critical_strain: 1.1,
-            cohesion: 1e6,
-            friction: 0.6,
-        };
-        let m = Material::from_wave_speeds(waves, 1000.0, strength);
-        assert!((m.p_wave_speed() - 3000.0).abs() < 1e-9);
-        assert!((m.s_wave_speed() - 1700.0).abs() < 1e-9);
-        assert!((m.pore_normal_stiffness / m.element_normal_stiffness - 0.1).abs() < 1e-12);
-        let c = 2.0 * 0.5 * (1000.0 * m.element_normal_stiffness).sqrt();
-        assert_eq!(m.element_normal_damping, c);
-    }
-
-    #[test]
     fn mixed_contact_constants_are_harmonic_means() {
         let a = Material::paper_table_6_1();
         let mut b = a;
@@ -347,9 +325,18 @@ mod tests {
     fn validation_names_the_bad_field() {
         let mut m = Material::paper_table_6_1();
         m.critical_strain = 1.0;
-        assert!(m.validate().unwrap_err().contains("critical_strain"));
+        let e = m.validate().unwrap_err();
+        assert_eq!((e.field, e.symbol), ("critical_strain", "beta"));
+        assert!(
+            e.to_string()
+                .starts_with("beta = 1: must be finite and > 1"),
+            "{e}"
+        );
         let mut m = Material::paper_table_6_1();
         m.density = f64::NAN;
-        assert!(m.validate().unwrap_err().contains("density"));
+        assert_eq!(m.validate().unwrap_err().field, "density");
+        let mut m = Material::paper_table_6_1();
+        m.element_normal_damping = -1.0;
+        assert_eq!(m.validate().unwrap_err().symbol, "c_en");
     }
 }

@@ -2,11 +2,13 @@
 //! clocks, no printing). State lives in struct-of-arrays sets; [`Simulation::step`] is the
 //! cycle.
 
+pub mod cell_grid;
 pub mod contact_law;
 pub mod effects;
 pub mod element_pass;
 pub mod elements;
 pub mod energy;
+pub mod error;
 pub mod guards;
 pub mod integrators;
 pub mod lattice;
@@ -18,6 +20,7 @@ pub mod pore_springs;
 pub mod simulation;
 pub mod strength;
 pub mod timestep;
+pub mod wave_speeds;
 
 pub use effects::Effects;
 pub use elements::{Anchor, ElementSet, Motion};
@@ -25,10 +28,12 @@ pub use energy::EnergyLedger;
 pub use guards::{Guard, GuardLimits, GuardTrip};
 pub use integrators::Integrator;
 pub use lattice::{Lattice, LatticeSupports, square_lattice};
-pub use material::{ContactConstants, Material, Strength, WaveSpeedMaterial};
-pub use pore_springs::{BreakCause, BreakEvent, PoreSpringSet, PoreState};
+pub use material::{ContactConstants, Material, MaterialError};
+pub use pore_law::{BreakCause, PoreState};
+pub use pore_springs::{BreakEvent, PoreSpringSet};
 pub use simulation::{
     KernelError, STANDARD_GRAVITY, SceneConfig, Simulation, Snapshot, StepReport,
 };
 pub use strength::StrengthScale;
 pub use timestep::StabilityBound;
+pub use wave_speeds::{Strength, WaveSpeedMaterial};

@@ -16,7 +16,40 @@
 use super::contact_law::PairGeometry;
 use super::energy::{PairEnergy, sliding_loss, spring_energy};
 use super::material::Material;
-use super::pore_springs::{BreakCause, PoreState};
+
+/// The state of a pore spring (paper 2.4.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum PoreState {
+    /// State 1: resists compression, tension and shear.
+    Intact = 1,
+    /// State 2: cracked; carries compression, and shear only under compression, never tension.
+    Cracked = 2,
+}
+
+/// Why a pore spring cracked (memorised, paper 2.4.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum BreakCause {
+    /// R >= beta*L (2.4.4).
+    Tension = 1,
+    /// |f_ps| > C + mu*f_pn under compression, > C under tension (2.4.5, 2.5.6, 2.5.7).
+    Shear = 2,
+    /// Cracked by a stage, not by a criterion: how a rupture is incited (6.3.1) or a crack is
+    /// created (7.3).
+    Incited = 3,
+}
+
+impl BreakCause {
+    /// The cause as a lower-case word, as tables write it.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            BreakCause::Tension => "tension",
+            BreakCause::Shear => "shear",
+            BreakCause::Incited => "incited",
+        }
+    }
+}
 
 /// Constants of the pore springs of one division.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]

@@ -2,44 +2,11 @@
 //! (paper 2.4, 2.5). This file holds their state and how they are set; their force law and
 //! fracture criteria are in `pore_law.rs`.
 
+use super::cell_grid::candidate_pairs;
 use super::elements::ElementSet;
 use super::material::Material;
-use super::neighbours::candidate_pairs;
+use super::pore_law::{BreakCause, PoreState};
 use super::strength::StrengthScale;
-
-/// The state of a pore spring (paper 2.4.2).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[repr(u8)]
-pub enum PoreState {
-    /// State 1: resists compression, tension and shear.
-    Intact = 1,
-    /// State 2: cracked; carries compression, and shear only under compression, never tension.
-    Cracked = 2,
-}
-
-/// Why a pore spring cracked (memorised, paper 2.4.2).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[repr(u8)]
-pub enum BreakCause {
-    /// R >= beta*L (2.4.4).
-    Tension = 1,
-    /// |f_ps| > C + mu*f_pn under compression, > C under tension (2.4.5, 2.5.6, 2.5.7).
-    Shear = 2,
-    /// Cracked by a stage, not by a criterion: how a rupture is incited (6.3.1) or a crack is
-    /// created (7.3).
-    Incited = 3,
-}
-
-impl BreakCause {
-    /// The cause as a lower-case word, as tables write it.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            BreakCause::Tension => "tension",
-            BreakCause::Shear => "shear",
-            BreakCause::Incited => "incited",
-        }
-    }
-}
 
 /// One pore spring breaking: a crack (paper 2.4.2). Forces are those of the intact spring in
 /// the step it broke (elastic parts, compression positive).

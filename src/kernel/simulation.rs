@@ -9,6 +9,7 @@ use super::effects::Effects;
 use super::element_pass::{ElementInputs, element_pass};
 use super::elements::ElementSet;
 use super::energy::{ElementEnergy, EnergyLedger, PairEnergy};
+pub use super::error::KernelError;
 use super::integrators::Integrator;
 use super::material::{ContactConstants, Material};
 use super::neighbours::{ContactList, Neighbours};
@@ -16,8 +17,9 @@ use super::pair_pass::{
     BondRest, Kinematics, PairInputs, bond_pass, contact_pass, dispatch, pack_bonds,
     pack_kinematics,
 };
+use super::pore_law::BreakCause;
 use super::pore_law::PoreConstants;
-use super::pore_springs::{BreakCause, BreakEvent, PoreSpringSet};
+use super::pore_springs::{BreakEvent, PoreSpringSet};
 use super::timestep::{StabilityBound, StabilityInputs, stability_bound};
 
 /// Standard gravity, m/s^2.
@@ -61,25 +63,6 @@ impl SceneConfig {
         }
     }
 }
-
-/// Why a scene cannot run.
-#[derive(Clone, Debug, PartialEq)]
-pub enum KernelError {
-    /// A parameter or the state is out of range; the message names it.
-    Invalid(String),
-    /// dt is above the stability bound.
-    UnstableTimeStep(String),
-}
-
-impl std::fmt::Display for KernelError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            KernelError::Invalid(m) | KernelError::UnstableTimeStep(m) => f.write_str(m),
-        }
-    }
-}
-
-impl std::error::Error for KernelError {}
 
 /// Everything needed to continue a simulation exactly where it was.
 #[derive(Clone, Debug, PartialEq)]
@@ -161,9 +144,7 @@ impl Simulation {
             m.validate()
                 .map_err(|e| KernelError::Invalid(format!("division {d}: {e}")))?;
         }
-        elements
-            .validate(materials.len())
-            .map_err(KernelError::Invalid)?;
+        elements.validate(materials.len())?;
         for (name, v) in [("dt", config.dt), ("skin", config.skin)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(KernelError::Invalid(format!(

@@ -6,6 +6,7 @@
 //! A model whose pore springs all have their division's strength stores no factors at all, and
 //! the pair pass then does not read them (see `pair_pass.rs`).
 
+use super::error::KernelError;
 use super::pore_law::PoreConstants;
 
 /// How one pore spring's strength differs from its division's (each factor 1 = the same).
@@ -35,16 +36,16 @@ impl StrengthScale {
     }
 
     /// Checks that every factor is finite and >= 0; the message names the factor.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), KernelError> {
         for (name, v) in [
             ("cohesion", self.cohesion),
             ("friction", self.friction),
             ("strain", self.strain),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!(
+                return Err(KernelError::Invalid(format!(
                     "strength factor {name} = {v} must be finite and >= 0"
-                ));
+                )));
             }
         }
         Ok(())

@@ -1,8 +1,9 @@
 //! The stage graph: built from `needs`, checked for unknown names and cycles (the error prints
 //! the cycle), ordered topologically with file order breaking ties.
 
-use super::input_error::{InputError, suggestion};
+use super::input_error::InputError;
 use super::spec::Pipeline;
+use crate::words::suggestion;
 
 /// The order to run a pipeline's stages in (indices into `pipeline.stages`), and each stage's
 /// upstream indices.

@@ -1,4 +1,4 @@
-//! Cache keys: what is hashed, what is never hashed, and why a key changed.
+//! Cache keys: what is hashed and what is never hashed (why a key changed: `dirty.rs`).
 //!
 //! A stage's key is the sha256 of a canonical encoding (keys sorted, numbers normalised) of
 //! its [`KeyRecord`]:
@@ -22,7 +22,7 @@ use std::fmt::Write as _;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-use super::tables::hex;
+use crate::tables::hex;
 
 /// The key scheme's version.
 pub const KEY_SCHEME: &str = "edem-pipe-key-1";
@@ -130,70 +130,6 @@ fn write_canonical(v: &Value, out: &mut String) {
     }
 }
 
-/// Why a stage's key differs from the last run's: the first difference, fields compared in a
-/// fixed order. `upstream_names` names the needed stages for the message.
-pub fn dirty_reason(old: &Value, new: &Value, upstream_names: &[String]) -> String {
-    for field in ["scheme", "hash"] {
-        if old.get(field) != new.get(field) {
-            return format!("cache key scheme changed ({field})");
-        }
-    }
-    if old.get("code") != new.get("code") {
-        return "code changed".into();
-    }
-    for field in ["kind", "kind_version"] {
-        if old.get(field) != new.get(field) {
-            return format!(
-                "{field} {} -> {}",
-                show(old.get(field)),
-                show(new.get(field))
-            );
-        }
-    }
-    if let Some(d) = first_difference("params", old.get("params"), new.get("params")) {
-        return d;
-    }
-    if old.get("seed") != new.get("seed") {
-        return "seed changed".into();
-    }
-    let (a, b) = (old.get("upstream"), new.get("upstream"));
-    if a != b {
-        let (a, b) = (array(a), array(b));
-        for (k, name) in upstream_names.iter().enumerate() {
-            if a.get(k) != b.get(k) {
-                return format!("upstream {name} changed");
-            }
-        }
-        return "upstream changed".into();
-    }
-    "key changed".into()
-}
-
-fn array(v: Option<&Value>) -> Vec<Value> {
-    v.and_then(Value::as_array).cloned().unwrap_or_default()
-}
-
-fn show(v: Option<&Value>) -> String {
-    match v {
-        None => "(none)".into(),
-        Some(v) => canonical(v),
-    }
-}
-
-fn first_difference(path: &str, a: Option<&Value>, b: Option<&Value>) -> Option<String> {
-    match (a, b) {
-        (Some(Value::Object(x)), Some(Value::Object(y))) => {
-            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
-            keys.sort();
-            keys.dedup();
-            keys.into_iter()
-                .find_map(|k| first_difference(&format!("{path}.{k}"), x.get(k), y.get(k)))
-        }
-        (x, y) if x != y => Some(format!("{path} {} -> {}", show(x), show(y))),
-        _ => None,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,19 +160,6 @@ mod tests {
         assert_eq!(a.key(), b.key());
         assert_ne!(a.key(), c.key());
         assert_eq!(a.key().len(), 64);
-    }
-
-    #[test]
-    fn dirty_reason_names_the_first_difference() {
-        let a = record(json!({"material": {"critical_strain": 1.1}, "rows": 5})).to_json();
-        let b = record(json!({"material": {"critical_strain": 1.05}, "rows": 5})).to_json();
-        assert_eq!(
-            dirty_reason(&a, &b, &[]),
-            "params.material.critical_strain 1.1 -> 1.05"
-        );
-        let mut c = b.clone();
-        c["code"] = json!("other");
-        assert_eq!(dirty_reason(&b, &c, &[]), "code changed");
     }
 
     #[test]

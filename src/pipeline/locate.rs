@@ -1,14 +1,31 @@
 //! Finding where a key stands in a pipeline file, so that errors found after parsing (an
-//! unknown field, a wrong type, a value out of range) still name the line and the column.
+//! unknown field, a wrong type, a value out of range) and rerun reasons name its line and
+//! column.
 //!
-//! It reads block-style YAML, the style pipeline files are written in. For a path it cannot
-//! follow to the end (a flow mapping, a list) it returns the deepest key it found.
+//! It reads block-style YAML line by line, and follows a path on into flow mappings
+//! (`fault: {kind: lattice, rows: 5}`), over several lines if need be. For a path it cannot
+//! follow to the end (a list, a key that is not there) it returns the deepest key it found.
 
 /// The 1-based (line, column) of the key at `path`, or of its deepest enclosing key found.
 pub fn key_position(text: &str, path: &[&str]) -> Option<(usize, usize)> {
+    let (depth, offset) = block_key(text, path)?;
+    let offset = if depth < path.len() {
+        flow_key(text, value_start(text, offset), &path[depth..]).unwrap_or(offset)
+    } else {
+        offset
+    };
+    Some(line_column(text, offset))
+}
+
+/// The deepest key of `path` found in block style: how many segments and its byte offset.
+fn block_key(text: &str, path: &[&str]) -> Option<(usize, usize)> {
     let mut stack: Vec<(usize, String)> = Vec::new();
-    let mut best: Option<(usize, (usize, usize))> = None;
-    for (number, raw) in text.lines().enumerate() {
+    let mut best: Option<(usize, usize)> = None;
+    let mut line_start = 0;
+    for raw in text.split_inclusive('\n') {
+        let start = line_start;
+        line_start += raw.len();
+        let raw = raw.trim_end_matches(['\n', '\r']);
         let content = raw.trim_start_matches(' ');
         if content.is_empty() || content.starts_with('#') || content.starts_with("---") {
             continue;
@@ -23,28 +40,113 @@ pub fn key_position(text: &str, path: &[&str]) -> Option<(usize, usize)> {
         stack.push((indent, key));
         let depth = stack.len();
         if depth <= path.len() && stack.iter().zip(path).all(|((_, k), p)| k == p) {
-            let position = (number + 1, indent + 1);
+            let dash = if content.starts_with("- ") { 2 } else { 0 };
             if best.is_none_or(|(d, _)| depth > d) {
-                best = Some((depth, position));
+                best = Some((depth, start + indent + dash));
             }
             if depth == path.len() {
-                return Some(position);
+                return best;
             }
         }
     }
-    best.map(|(_, p)| p)
+    best
+}
+
+/// The byte offset just after the `:` of the key at `offset`.
+fn value_start(text: &str, offset: usize) -> usize {
+    let rest = &text[offset..];
+    let bytes = rest.as_bytes();
+    let mut quote = None;
+    for (i, &b) in bytes.iter().enumerate() {
+        match (quote, b) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, b'\'' | b'"') => quote = Some(b),
+            (None, b':') => return offset + i + 1,
+            (None, b'\n') => break,
+            _ => {}
+        }
+    }
+    offset
+}
+
+/// In the flow mapping that starts at `from` (after spaces, line breaks and comments), the
+/// byte offset of the key at `path`, or of the deepest one found.
+fn flow_key(text: &str, from: usize, path: &[&str]) -> Option<usize> {
+    let bytes = text.as_bytes();
+    let mut i = from;
+    loop {
+        while i < bytes.len() && bytes[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        if i < bytes.len() && bytes[i] == b'#' {
+            while i < bytes.len() && bytes[i] != b'\n' {
+                i += 1;
+            }
+            continue;
+        }
+        break;
+    }
+    if bytes.get(i) != Some(&b'{') {
+        return None;
+    }
+    let (mut depth, mut quote, mut key_start) = (0usize, None::<u8>, None::<usize>);
+    while i < bytes.len() {
+        let b = bytes[i];
+        match (quote, b) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, b'\'' | b'"') => quote = Some(b),
+            (None, b'{' | b'[') => {
+                depth += 1;
+                key_start = (b == b'{' && depth == 1).then_some(i + 1);
+            }
+            (None, b'}' | b']') => {
+                if depth <= 1 {
+                    return None;
+                }
+                depth -= 1;
+            }
+            (None, b',') if depth == 1 => key_start = Some(i + 1),
+            (None, b':') if depth == 1 => {
+                if let Some(s) = key_start.take() {
+                    let raw = &text[s..i];
+                    let key = unquote(raw.trim());
+                    if key == path[0] {
+                        let at = s + (raw.len() - raw.trim_start().len());
+                        if path.len() == 1 {
+                            return Some(at);
+                        }
+                        return Some(flow_key(text, i + 1, &path[1..]).unwrap_or(at));
+                    }
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+fn unquote(key: &str) -> &str {
+    key.strip_prefix('"')
+        .and_then(|k| k.strip_suffix('"'))
+        .or_else(|| key.strip_prefix('\'').and_then(|k| k.strip_suffix('\'')))
+        .unwrap_or(key)
 }
 
 /// The key of a `key: value` or `key:` line, unquoted.
 fn leading_key(content: &str) -> Option<String> {
     let content = content.strip_prefix("- ").unwrap_or(content);
     let (key, _) = split_key(content)?;
-    let key = key.trim();
-    let key = key
-        .strip_prefix('"')
-        .and_then(|k| k.strip_suffix('"'))
-        .or_else(|| key.strip_prefix('\'').and_then(|k| k.strip_suffix('\'')))
-        .unwrap_or(key);
+    let key = unquote(key.trim());
     (!key.is_empty()).then(|| key.to_string())
 }
 
@@ -88,5 +190,31 @@ mod tests {
             Some((7, 3))
         );
         assert_eq!(key_position(TEXT, &["nowhere"]), None);
+    }
+
+    #[test]
+    fn follows_the_path_into_flow_mappings() {
+        let text = "materials:\n  rock: {preset: paper-table-6-1, beta: 1.0}\nstages:\n  fault: {kind: lattice, material: {preset: x,\n      'C': 5}, rows: 5}\n  cut:\n    incite: {x: 0, z: 0, count: 3}\n";
+        assert_eq!(
+            key_position(text, &["materials", "rock", "beta"]),
+            Some((2, 35))
+        );
+        assert_eq!(
+            key_position(text, &["stages", "fault", "rows"]),
+            Some((5, 16))
+        );
+        assert_eq!(
+            key_position(text, &["stages", "fault", "material", "C"]),
+            Some((5, 7))
+        );
+        assert_eq!(
+            key_position(text, &["stages", "cut", "incite", "count"]),
+            Some((7, 26))
+        );
+        // not there: the deepest key found
+        assert_eq!(
+            key_position(text, &["stages", "fault", "radius"]),
+            Some((4, 3))
+        );
     }
 }

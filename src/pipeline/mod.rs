@@ -1,14 +1,21 @@
 //! The pipeline: YAML spec -> DAG -> cache keys -> content-addressed store -> run stages.
+//! It calls the stage kinds through their one registry (`stages::REGISTRY`); nothing below it
+//! imports it.
+//!
+//! - `spec`: the pipeline file, typed and resolved; `spelling`, `locate`: the user's words and
+//!   where they stand; `input_error`: bad input, with file, line and column.
+//! - `dag`: the stage graph.
+//! - `fingerprint`: what a cache key covers; `dirty`: why a stage reruns.
+//! - `store`: the content-addressed store; `executor`: running the stages.
+//! - `golden`: the figures pinned by golden files.
 
 pub mod dag;
-pub mod element_table;
-pub mod event_tables;
+pub mod dirty;
 pub mod executor;
 pub mod fingerprint;
+pub mod golden;
 pub mod input_error;
 pub mod locate;
-pub mod materials;
 pub mod spec;
-pub mod state_tables;
+pub mod spelling;
 pub mod store;
-pub mod tables;

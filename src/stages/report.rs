@@ -3,18 +3,13 @@
 //! each stage it needs; each case names the stage, a label and what the paper reports.
 
 use std::fmt::Write as _;
-use std::sync::Arc;
 
-use arrow_array::cast::AsArray;
-use arrow_array::types::{Float64Type, Int64Type};
-use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray};
-use arrow_schema::{DataType, Field, Schema};
 use serde::{Deserialize, Serialize};
 
-use super::{
-    CheckParams, ParamError, StageError, StageInput, StageKind, StageOutput, parse_params, resolved,
-};
-use crate::pipeline::tables::{Figure, Table, summary};
+use super::params::{StageParams, parse};
+use super::{ParamError, StageError, StageInput, StageKind, StageOutput};
+use crate::tables::series::{CaseRow, cases_table};
+use crate::tables::summary::{Figures, number, text};
 
 /// One row of the report.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -42,7 +37,7 @@ pub struct ReportParams {
     pub cases: Vec<Case>,
 }
 
-impl CheckParams for ReportParams {
+impl StageParams for ReportParams {
     fn check(&self) -> Result<(), ParamError> {
         if self.cases.is_empty() {
             return Err(ParamError::new("cases", "name at least one case"));
@@ -59,47 +54,13 @@ pub const KIND: StageKind = StageKind {
     reads: &["summary"],
     writes: &["cases", "summary"],
     fields: &["title", "cases"],
-    parse: parse_params::<ReportParams>,
+    dynamic: false,
+    parse: parse::<ReportParams>,
     run,
 };
 
-/// A number from a one-row summary table (NaN when absent; counts as numbers).
-pub fn number(t: &Table, name: &str) -> f64 {
-    let Some(c) = t.batch.column_by_name(name) else {
-        return f64::NAN;
-    };
-    match c.data_type() {
-        DataType::Float64 => c.as_primitive::<Float64Type>().value(0),
-        DataType::Int64 => c.as_primitive::<Int64Type>().value(0) as f64,
-        _ => f64::NAN,
-    }
-}
-
-/// A word from a one-row summary table ("" when absent).
-pub fn text(t: &Table, name: &str) -> String {
-    t.batch
-        .column_by_name(name)
-        .and_then(|c| c.as_string_opt::<i32>().map(|s| s.value(0).to_string()))
-        .unwrap_or_default()
-}
-
-struct Row {
-    stage: String,
-    label: String,
-    velocity: f64,
-    over_vp: f64,
-    error: f64,
-    arrested: String,
-    arrest_x: f64,
-    tension: f64,
-    shear: f64,
-    other: String,
-    paper_velocity: f64,
-    paper: String,
-}
-
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
-    let p: ReportParams = resolved(input)?;
+    let p: &ReportParams = input.params()?;
     let mut rows = Vec::new();
     for case in &p.cases {
         let tables = input
@@ -115,7 +76,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             .find(|t| t.name == "summary")
             .ok_or_else(|| StageError::new(format!("report: '{}' wrote no summary", case.stage)))?;
         let threshold = number(s, "threshold_offset_elements");
-        let other = if threshold.is_finite() {
+        let notes = if threshold.is_finite() {
             format!(
                 "second crack propagates from {threshold} elements (farther ones do not: {})",
                 text(s, "farther_offsets_do_not_propagate")
@@ -136,7 +97,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
                 number(s, "speed_alternations")
             )
         };
-        rows.push(Row {
+        rows.push(CaseRow {
             stage: case.stage.clone(),
             label: case.label.clone(),
             velocity: number(s, "rupture_velocity_m_per_s"),
@@ -146,63 +107,18 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             arrest_x: number(s, "arrest_x_m"),
             tension: number(s, "tension_cracks"),
             shear: number(s, "shear_cracks"),
-            other,
+            notes,
             paper_velocity: case.paper_velocity.unwrap_or(f64::NAN),
             paper: case.paper.clone(),
         });
     }
-    let markdown = markdown(&p.title, &rows);
-    let floats = |f: fn(&Row) -> f64| -> ArrayRef {
-        Arc::new(Float64Array::from_iter_values(rows.iter().map(f)))
-    };
-    let strings = |f: fn(&Row) -> String| -> ArrayRef {
-        Arc::new(StringArray::from_iter_values(rows.iter().map(f)))
-    };
-    let fields = [
-        ("stage", DataType::Utf8),
-        ("label", DataType::Utf8),
-        ("rupture_velocity_m_per_s", DataType::Float64),
-        ("vr_over_vp", DataType::Float64),
-        ("relative_error", DataType::Float64),
-        ("arrested", DataType::Utf8),
-        ("arrest_x_m", DataType::Float64),
-        ("tension_cracks", DataType::Float64),
-        ("shear_cracks", DataType::Float64),
-        ("notes", DataType::Utf8),
-        ("paper_velocity_m_per_s", DataType::Float64),
-        ("paper", DataType::Utf8),
-    ];
-    let columns = vec![
-        strings(|r| r.stage.clone()),
-        strings(|r| r.label.clone()),
-        floats(|r| r.velocity),
-        floats(|r| r.over_vp),
-        floats(|r| r.error),
-        strings(|r| r.arrested.clone()),
-        floats(|r| r.arrest_x),
-        floats(|r| r.tension),
-        floats(|r| r.shear),
-        strings(|r| r.other.clone()),
-        floats(|r| r.paper_velocity),
-        strings(|r| r.paper.clone()),
-    ];
-    let schema = Schema::new(
-        fields
-            .iter()
-            .map(|(n, t)| Field::new(*n, t.clone(), false))
-            .collect::<Vec<_>>(),
-    );
-    let cases = Table::new(
-        "cases",
-        RecordBatch::try_new(Arc::new(schema), columns).expect("schema"),
-    );
+    let mut f = Figures::new();
+    f.count("cases", rows.len(), "rows of the report")
+        .key("{} cases");
     Ok(StageOutput {
-        documents: vec![("summary.md".into(), markdown)],
-        key_figure: format!("{} cases", rows.len()),
-        tables: vec![
-            cases,
-            summary(&[("cases", Figure::Count(rows.len() as i64))]),
-        ],
+        documents: vec![("summary.md".into(), markdown(&p.title, &rows))],
+        tables: vec![cases_table(&rows)],
+        figures: f,
     })
 }
 
@@ -214,7 +130,7 @@ fn cell(v: f64, digits: usize) -> String {
     }
 }
 
-fn markdown(title: &str, rows: &[Row]) -> String {
+fn markdown(title: &str, rows: &[CaseRow]) -> String {
     let mut out = format!("# {title}\n\n");
     out.push_str(
         "| case | stage | Vr (km/s) | Vr/Vp | fit rel. error | arrested (x, m) | tension / shear cracks | paper Vr (km/s) | paper | notes |\n",
@@ -243,7 +159,7 @@ fn markdown(title: &str, rows: &[Row]) -> String {
             cell(r.shear, 0),
             cell(r.paper_velocity / 1e3, 2),
             r.paper,
-            r.other
+            r.notes
         );
     }
     out

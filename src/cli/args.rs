@@ -1,0 +1,161 @@
+//! The command line's arguments (clap): one variant per verb.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// A count from 1 to 1024 (`--jobs`, `--threads`): 0 would run nothing, more than 1024 is a
+/// typo that would start thousands of threads.
+fn count_1_to_1024(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if (1..=1024).contains(&n) => Ok(n),
+        Ok(n) => Err(format!("{n} is not in 1..=1024")),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// The `edem-pipe` command line.
+#[derive(Parser)]
+#[command(
+    name = "edem-pipe",
+    version,
+    about = "EDEM fracture and rupture experiments as a cached pipeline"
+)]
+pub struct Cli {
+    /// The verb.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The verbs.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Runs a pipeline: each stage from the cache or run, saying why.
+    Run {
+        /// The pipeline file (YAML).
+        pipeline: PathBuf,
+        /// Run only this stage and what it needs (repeatable).
+        #[arg(long)]
+        only: Vec<String>,
+        /// Rerun this stage even if cached (repeatable).
+        #[arg(long)]
+        force: Vec<String>,
+        /// Say what would run; run nothing.
+        #[arg(long)]
+        dry_run: bool,
+        /// Stages run at the same time (1 to 1024).
+        #[arg(long, default_value_t = 1, value_parser = count_1_to_1024)]
+        jobs: usize,
+        /// Threads of the shared rayon pool, 1 to 1024 (default: all cores).
+        #[arg(long, value_parser = count_1_to_1024)]
+        threads: Option<usize>,
+        /// Cache directory (default: $EDEM_PIPE_CACHE, else .edem-pipe/ beside the pipeline).
+        #[arg(long)]
+        cache: Option<PathBuf>,
+        /// Print only the run table.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// What would run and why, without running.
+    Status {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+    },
+    /// The stages and what they need.
+    Dag {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// Graphviz dot instead of text.
+        #[arg(long)]
+        dot: bool,
+    },
+    /// A cached stage: manifest, tables and schemas, summary row.
+    Show {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// The stage.
+        stage: String,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+    },
+    /// Removes objects that none of the given pipelines reference, and leftover temporaries.
+    Gc {
+        /// The pipelines whose current objects to keep.
+        #[arg(required = true)]
+        pipelines: Vec<PathBuf>,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+        /// Say what would be removed.
+        #[arg(long)]
+        dry_run: bool,
+    },
+    /// Compares a pipeline's figures with its golden files, or rewrites them on purpose.
+    Golden {
+        #[command(subcommand)]
+        action: GoldenAction,
+    },
+    /// Stability bound of the paper's section-6 fault model (Table 6.1) for a time step.
+    Timestep {
+        /// Rows of the square lattice.
+        #[arg(long, default_value_t = 5)]
+        rows: usize,
+        /// Columns of the square lattice.
+        #[arg(long, default_value_t = 300)]
+        columns: usize,
+        /// The time step to check, s.
+        #[arg(long, default_value_t = 1e-4)]
+        dt: f64,
+        /// The integrator.
+        #[arg(long, value_enum, default_value_t = IntegratorArg::Verlet)]
+        integrator: IntegratorArg,
+    },
+}
+
+/// What `golden` does.
+#[derive(Subcommand)]
+pub enum GoldenAction {
+    /// Runs the pipeline (from the cache where it can), compares, prints a table; exit 1 on
+    /// any failure.
+    Check {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        #[command(flatten)]
+        options: GoldenOptions,
+    },
+    /// Runs the pipeline and rewrites the golden values, keeping tolerances and reasons, and
+    /// shows every figure that moved.
+    Update {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        #[command(flatten)]
+        options: GoldenOptions,
+    },
+}
+
+/// The options of both `golden` actions.
+#[derive(clap::Args)]
+pub struct GoldenOptions {
+    /// The folder of golden files.
+    #[arg(long, default_value = "golden")]
+    pub golden: PathBuf,
+    /// Threads of the shared rayon pool, 1 to 1024 (default: all cores).
+    #[arg(long, value_parser = count_1_to_1024)]
+    pub threads: Option<usize>,
+    /// Cache directory (default: $EDEM_PIPE_CACHE, else .edem-pipe/ beside the pipeline).
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+}
+
+/// `--integrator`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorArg {
+    /// Leapfrog.
+    Verlet,
+    /// The paper's scheme (2.3.3-2.3.5).
+    Paper,
+}

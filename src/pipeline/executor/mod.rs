@@ -1,0 +1,366 @@
+//! Running a pipeline: every stage in topological order, from the cache where its key is
+//! there, otherwise run in a temporary directory and committed, saying why it ran.
+//!
+//! Stages whose upstream stages are all done run together, up to `jobs` at a time, sharing one
+//! rayon pool of `threads` threads. A stage that fails writes nothing into the cache; the stages
+//! after it are skipped.
+//!
+//! This file schedules; `object.rs` makes and reads a stage's object (its tables, documents
+//! and manifest), `diagnostics.rs` keeps the last good state of a stage a guard stopped, and
+//! `links.rs` points `results/<pipeline>/<stage>` at the current objects.
+
+mod diagnostics;
+mod links;
+mod object;
+
+use std::collections::BTreeMap;
+use std::io;
+use std::path::PathBuf;
+
+use serde_json::{Value, json};
+
+use super::dag::Dag;
+use super::dirty::{DirtyReason, dirty_reason};
+use super::fingerprint::{CODE_FINGERPRINT, KeyRecord, derive_seed};
+use super::spec::Pipeline;
+use super::store::Store;
+
+pub use object::{Done, StageFailure, load_tables, read_manifest};
+
+/// How to run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Run only these stages (and what they need); empty: all.
+    pub only: Vec<String>,
+    /// Rerun these stages even if cached.
+    pub force: Vec<String>,
+    /// Say what would run, run nothing.
+    pub dry_run: bool,
+    /// Stages at a time.
+    pub jobs: usize,
+    /// Threads of the shared rayon pool.
+    pub threads: usize,
+    /// Where `results/<pipeline>/<stage>` views are made (None: none).
+    pub results: Option<PathBuf>,
+}
+
+/// What happened to a stage.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    /// Taken from the cache.
+    Cached,
+    /// Run now, for this reason.
+    Ran(DirtyReason),
+    /// Would run for this reason (dry run or status).
+    WouldRun(DirtyReason),
+    /// Failed with this message (it ran for the reason given).
+    Failed(DirtyReason, String),
+    /// Not run because a stage it needs failed.
+    Skipped,
+}
+
+/// One stage's line of the run table.
+#[derive(Clone, Debug)]
+pub struct StageReport {
+    /// The stage.
+    pub stage: String,
+    /// What happened.
+    pub status: Status,
+    /// Wall seconds it took.
+    pub seconds: f64,
+    /// Its key figure.
+    pub key_figure: String,
+    /// Its key.
+    pub key: String,
+}
+
+/// Why a run stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The store could not be read or written.
+    #[error("cache: {0}")]
+    Io(#[from] io::Error),
+}
+
+/// A planned stage after running: index, key record, key, reason, and the object or the error.
+type Outcome = (
+    usize,
+    KeyRecord,
+    String,
+    DirtyReason,
+    Result<(Done, String, f64), StageFailure>,
+);
+
+/// Receives (stage, done, total) as long stages advance.
+pub type ProgressFn<'a> = &'a (dyn Fn(&str, u64, u64) + Sync);
+
+/// The scheduler's view of one run: what is settled so far.
+struct Board {
+    done: Vec<Option<Done>>,
+    failed: Vec<bool>,
+    reports: BTreeMap<usize, StageReport>,
+    record: serde_json::Map<String, Value>,
+}
+
+impl Board {
+    fn settled(&self, s: usize) -> bool {
+        self.done[s].is_some() || self.failed[s]
+    }
+
+    fn report(&mut self, s: usize, stage: &str, status: Status, key: &str) {
+        self.reports.insert(
+            s,
+            StageReport {
+                stage: stage.to_string(),
+                status,
+                seconds: 0.0,
+                key_figure: String::new(),
+                key: key.to_string(),
+            },
+        );
+    }
+}
+
+/// Runs (or, with `dry_run`, plans) a pipeline. `log` receives one line per event, `progress`
+/// the progress of long stages.
+pub fn run(
+    pipeline: &Pipeline,
+    dag: &Dag,
+    store: &Store,
+    options: &RunOptions,
+    log: &(dyn Fn(&str) + Sync),
+    progress: ProgressFn,
+) -> Result<Vec<StageReport>, RunError> {
+    let selected = selection(pipeline, dag, &options.only);
+    let last = store.last_run(&pipeline.name);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads.max(1))
+        .build()
+        .map_err(io::Error::other)?;
+    let n = pipeline.stages.len();
+    let mut board = Board {
+        done: (0..n).map(|_| None).collect(),
+        failed: vec![false; n],
+        reports: BTreeMap::new(),
+        record: last.clone(),
+    };
+    let mut pending: Vec<usize> = dag.order.iter().copied().filter(|s| selected[*s]).collect();
+    while !pending.is_empty() {
+        // Stages whose upstream stages are settled, in run order, up to `jobs` of them.
+        let ready: Vec<usize> = pending
+            .iter()
+            .copied()
+            .filter(|&s| dag.upstream[s].iter().all(|&u| board.settled(u)))
+            .take(options.jobs.max(1))
+            .collect();
+        pending.retain(|s| !ready.contains(s));
+        let mut plans = Vec::new();
+        for &s in &ready {
+            if let Some(plan) =
+                plan_stage(pipeline, dag, store, options, &last, &mut board, s, log)?
+            {
+                plans.push(plan);
+            }
+        }
+        let results = run_plans(
+            pipeline, dag, store, options, &board, &pool, plans, log, progress,
+        );
+        for (s, key_record, key, reason, outcome) in results {
+            let stage = &pipeline.stages[s];
+            match outcome {
+                Ok((d, figure, seconds)) => {
+                    log(&format!(
+                        "{:<16} ran ({reason}) in {seconds:.2} s: {figure}",
+                        stage.name
+                    ));
+                    board.reports.insert(
+                        s,
+                        StageReport {
+                            stage: stage.name.clone(),
+                            status: Status::Ran(reason),
+                            seconds,
+                            key_figure: figure,
+                            key: key.clone(),
+                        },
+                    );
+                    board.record.insert(
+                        stage.name.clone(),
+                        json!({"key": key, "record": key_record.to_json()}),
+                    );
+                    board.done[s] = Some(d);
+                }
+                Err(failure) => {
+                    log(&format!("{:<16} FAILED: {failure}", stage.name));
+                    board.failed[s] = true;
+                    let status = Status::Failed(reason, failure.to_string());
+                    board.report(s, &stage.name, status, "");
+                }
+            }
+        }
+    }
+    if !options.dry_run {
+        store.record_run(&pipeline.name, &board.record)?;
+        if let Some(results) = &options.results {
+            links::link_results(results, pipeline, &board.done)?;
+        }
+    }
+    Ok(dag
+        .order
+        .iter()
+        .filter_map(|s| board.reports.remove(s))
+        .collect())
+}
+
+/// Settles stage `s` without running it where it can: skipped (a stage it needs failed),
+/// cached, or planned to run (dry run). Returns what must run.
+#[allow(clippy::too_many_arguments)]
+fn plan_stage(
+    pipeline: &Pipeline,
+    dag: &Dag,
+    store: &Store,
+    options: &RunOptions,
+    last: &serde_json::Map<String, Value>,
+    board: &mut Board,
+    s: usize,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<Option<(usize, KeyRecord, String, DirtyReason)>, RunError> {
+    let stage = &pipeline.stages[s];
+    if dag.upstream[s].iter().any(|&u| board.failed[u]) {
+        board.failed[s] = true;
+        board.report(s, &stage.name, Status::Skipped, "");
+        return Ok(None);
+    }
+    let upstream: Vec<String> = dag.upstream[s]
+        .iter()
+        .map(|&u| board.done[u].as_ref().expect("settled").outputs.clone())
+        .collect();
+    let key_record = KeyRecord {
+        kind: stage.kind.name.to_string(),
+        kind_version: stage.kind.version,
+        params: stage.canonical.clone(),
+        upstream,
+        seed: stage
+            .kind
+            .uses_seed
+            .then(|| derive_seed(pipeline.seed, &stage.name)),
+        code: CODE_FINGERPRINT.to_string(),
+    };
+    let key = key_record.key();
+    let forced = options.force.contains(&stage.name);
+    let reason = match last.get(&stage.name) {
+        _ if forced => DirtyReason::Forced,
+        Some(old) if old.get("key").and_then(Value::as_str) == Some(key.as_str()) => {
+            DirtyReason::ObjectMissing
+        }
+        Some(old) => dirty_reason(
+            old.get("record").unwrap_or(&Value::Null),
+            &key_record.to_json(),
+            &stage.needs,
+            &stage.spelling,
+            &pipeline.file,
+        ),
+        None => DirtyReason::New,
+    };
+    if store.has(&key) && !forced {
+        let (done, figure) = object::cached_object(store, &key)?;
+        log(&format!("{:<16} cached", stage.name));
+        board.report(s, &stage.name, Status::Cached, &key);
+        if let Some(r) = board.reports.get_mut(&s) {
+            r.key_figure = figure;
+        }
+        board.record.insert(
+            stage.name.clone(),
+            json!({"key": key, "record": key_record.to_json()}),
+        );
+        board.done[s] = Some(done);
+        return Ok(None);
+    }
+    if options.dry_run {
+        log(&format!("{:<16} would run: {reason}", stage.name));
+        board.report(s, &stage.name, Status::WouldRun(reason), &key);
+        // Downstream keys cannot be known without this stage's outputs.
+        board.done[s] = Some(Done {
+            outputs: format!("pending:{key}"),
+            dir: PathBuf::new(),
+        });
+        return Ok(None);
+    }
+    Ok(Some((s, key_record, key, reason)))
+}
+
+/// Runs the planned stages, up to `jobs` at once, each on its own thread in the shared pool.
+#[allow(clippy::too_many_arguments)]
+fn run_plans(
+    pipeline: &Pipeline,
+    dag: &Dag,
+    store: &Store,
+    options: &RunOptions,
+    board: &Board,
+    pool: &rayon::ThreadPool,
+    plans: Vec<(usize, KeyRecord, String, DirtyReason)>,
+    log: &(dyn Fn(&str) + Sync),
+    progress: ProgressFn,
+) -> Vec<Outcome> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = plans
+            .into_iter()
+            .map(|(s, key_record, key, reason)| {
+                let done = &board.done;
+                scope.spawn(move || {
+                    let job = object::Job {
+                        pipeline,
+                        dag,
+                        store,
+                        s,
+                        key_record: &key_record,
+                        key: &key,
+                        forced: options.force.contains(&pipeline.stages[s].name),
+                        threads: options.threads,
+                    };
+                    let outcome = object::make_object(&job, done, pool, log, progress);
+                    (s, key_record, key, reason, outcome)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a stage thread panicked"))
+            .collect()
+    })
+}
+
+/// Which stages to consider: all, or the `only` ones and everything they need.
+fn selection(p: &Pipeline, dag: &Dag, only: &[String]) -> Vec<bool> {
+    let n = p.stages.len();
+    if only.is_empty() {
+        return vec![true; n];
+    }
+    let mut selected = vec![false; n];
+    for name in only {
+        if let Some(s) = p.stages.iter().position(|t| &t.name == name) {
+            for t in dag.ancestors_and_self(s) {
+                selected[t] = true;
+            }
+        }
+    }
+    selected
+}
+
+/// What a run would do, stage by stage, without running or logging anything: the keys of
+/// the stages that are cached (for `show` and `gc`).
+pub fn plan(
+    pipeline: &Pipeline,
+    dag: &Dag,
+    store: &Store,
+    only: &[String],
+) -> Result<Vec<StageReport>, RunError> {
+    let options = RunOptions {
+        only: only.to_vec(),
+        force: vec![],
+        dry_run: true,
+        jobs: 1,
+        threads: 1,
+        results: None,
+    };
+    run(pipeline, dag, store, &options, &|_| {}, &|_, _, _| {})
+}

@@ -1,0 +1,271 @@
+//! A stage's object: run the stage under its key's lock from the tables of the stages it
+//! needs, write its tables (the `summary` made from its figures), documents and manifest into
+//! a temporary directory, and commit it to the store; or read a finished one.
+
+use std::fs::{self, File};
+use std::io;
+use std::path::{Path, PathBuf};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
+
+use serde_json::{Value, json};
+use sha2::{Digest, Sha256};
+
+use super::ProgressFn;
+use super::diagnostics::write_diagnostic;
+use crate::pipeline::dag::Dag;
+use crate::pipeline::fingerprint::{CODE_FINGERPRINT, KeyRecord, canonical};
+use crate::pipeline::spec::Pipeline;
+use crate::pipeline::store::Store;
+use crate::stages::{StageInput, StageOutput};
+use crate::tables::{Table, hex, read_parquet, write_parquet};
+
+/// A finished object: the hash of its outputs and where it is.
+pub struct Done {
+    /// The sha256 of its files' names and hashes: what downstream keys cover.
+    pub outputs: String,
+    /// Its directory in the store.
+    pub dir: PathBuf,
+}
+
+/// Why a stage's object was not made.
+#[derive(Debug, thiserror::Error)]
+pub enum StageFailure {
+    /// The key's lock could not be taken.
+    #[error("cache lock: {0}")]
+    Lock(io::Error),
+    /// The store could not be read (an upstream object, a temporary directory).
+    #[error("reading the cache: {0}")]
+    Read(io::Error),
+    /// The stage itself failed: its message (and where its last good state is, if a guard
+    /// stopped it).
+    #[error("{0}")]
+    Stage(String),
+    /// Its tables, documents or manifest could not be written.
+    #[error("writing its object: {0}")]
+    Write(io::Error),
+}
+
+/// One stage to make.
+pub struct Job<'a> {
+    pub pipeline: &'a Pipeline,
+    pub dag: &'a Dag,
+    pub store: &'a Store,
+    /// The stage's index.
+    pub s: usize,
+    pub key_record: &'a KeyRecord,
+    pub key: &'a str,
+    /// `--force` named it: made even if the store has it.
+    pub forced: bool,
+    /// Threads of the pool, for the manifest.
+    pub threads: usize,
+}
+
+/// Makes the object of a stage: (the object, its key figure, wall seconds), or what failed.
+pub fn make_object(
+    job: &Job,
+    done: &[Option<Done>],
+    pool: &rayon::ThreadPool,
+    log: &(dyn Fn(&str) + Sync),
+    progress: ProgressFn,
+) -> Result<(Done, String, f64), StageFailure> {
+    let stage = &job.pipeline.stages[job.s];
+    let store = job.store;
+    let _lock = store
+        .lock(job.key, || {
+            log(&format!(
+                "{:<16} waiting: another run is making this object",
+                stage.name
+            ))
+        })
+        .map_err(StageFailure::Lock)?;
+    if store.has(job.key) && !job.forced {
+        // Another run made it while we waited.
+        let (done_object, figure) = cached_object(store, job.key).map_err(StageFailure::Read)?;
+        return Ok((done_object, figure, 0.0));
+    }
+    let mut upstream_tables: Vec<(String, Vec<Table>)> = Vec::new();
+    for &u in &job.dag.upstream[job.s] {
+        let d = done[u].as_ref().expect("settled");
+        upstream_tables.push((
+            job.pipeline.stages[u].name.clone(),
+            load_tables(&d.dir).map_err(StageFailure::Read)?,
+        ));
+    }
+    // The stage's object is made in a temporary directory from the start: a run killed at any
+    // point leaves at most a leftover there (removed by `gc`), never a partial object.
+    let temp = store.temp_dir(job.key).map_err(StageFailure::Write)?;
+    let started = SystemTime::now();
+    let clock = Instant::now();
+    let cpu_before = cpu_seconds();
+    let input = StageInput {
+        params: &*stage.params,
+        seed: job.key_record.seed.unwrap_or(0),
+        upstream: upstream_tables
+            .iter()
+            .map(|(n, t)| (n.as_str(), t.as_slice()))
+            .collect(),
+        progress: &|done, total| progress(&stage.name, done, total),
+    };
+    let output = match pool.install(|| (stage.kind.run)(&input)) {
+        Ok(o) => o,
+        Err(e) => {
+            let _ = fs::remove_dir_all(&temp);
+            return Err(StageFailure::Stage(match &e.diagnostic {
+                None => e.message,
+                Some(tables) => {
+                    let dir = store
+                        .root()
+                        .join("diagnostics")
+                        .join(&job.pipeline.name)
+                        .join(&stage.name);
+                    write_diagnostic(&dir, &e.message, tables)
+                }
+            }));
+        }
+    };
+    let timing = Timing {
+        started,
+        wall: clock.elapsed().as_secs_f64(),
+        cpu: cpu_seconds().zip(cpu_before).map(|(a, b)| a - b),
+    };
+    let key_figure = output.figures.key_line();
+    let result = write_object(&temp, job, &output, &timing).and_then(|outputs| {
+        let dir = store.commit(&temp, job.key)?;
+        Ok(Done { outputs, dir })
+    });
+    match result {
+        Ok(d) => Ok((d, key_figure, timing.wall)),
+        Err(e) => {
+            let _ = fs::remove_dir_all(&temp);
+            Err(StageFailure::Write(e))
+        }
+    }
+}
+
+/// When a stage ran and what it took.
+struct Timing {
+    started: SystemTime,
+    wall: f64,
+    cpu: Option<f64>,
+}
+
+fn unix_seconds(t: SystemTime) -> f64 {
+    t.duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+/// Writes the tables, the summary (from the figures), the documents and the manifest of a
+/// stage into `dir`; returns the hash of its outputs.
+fn write_object(
+    dir: &Path,
+    job: &Job,
+    output: &StageOutput,
+    timing: &Timing,
+) -> io::Result<String> {
+    let stage = &job.pipeline.stages[job.s];
+    let metadata = [
+        ("edem_pipe.kind", stage.kind.name.to_string()),
+        ("edem_pipe.params", canonical(&stage.canonical)),
+    ];
+    let mut files = serde_json::Map::new();
+    let mut rows = serde_json::Map::new();
+    let mut lines = Vec::new();
+    let summary = output.figures.table();
+    for table in output.tables.iter().chain([&summary]) {
+        let name = format!("{}.parquet", table.name);
+        let sha = write_parquet(&dir.join(&name), table, &metadata)?;
+        lines.push(format!("{name}:{sha}"));
+        files.insert(name, json!(sha));
+        rows.insert(table.name.clone(), json!(table.batch.num_rows()));
+    }
+    for (name, text) in &output.documents {
+        let path = dir.join(name);
+        fs::write(&path, text)?;
+        File::open(&path)?.sync_all()?;
+        let sha = hex(&Sha256::digest(text.as_bytes()));
+        lines.push(format!("{name}:{sha}"));
+        files.insert(name.clone(), json!(sha));
+    }
+    lines.sort();
+    let outputs = hex(&Sha256::digest(lines.join("\n").as_bytes()));
+    let upstream: Vec<Value> = stage
+        .needs
+        .iter()
+        .zip(&job.key_record.upstream)
+        .map(|(n, h)| json!({"stage": n, "outputs_sha256": h}))
+        .collect();
+    let manifest = json!({
+        "stage": stage.name,
+        "kind": stage.kind.name,
+        "key": job.key,
+        "key_record": job.key_record.to_json(),
+        "params": stage.canonical,
+        "upstream": upstream,
+        "code_fingerprint": CODE_FINGERPRINT,
+        "crate_version": env!("CARGO_PKG_VERSION"),
+        "started_unix_s": unix_seconds(timing.started),
+        "ended_unix_s": unix_seconds(SystemTime::now()),
+        "wall_seconds": timing.wall,
+        "cpu_seconds": timing.cpu,
+        "threads": job.threads,
+        "rows": rows,
+        "files_sha256": files,
+        "outputs_sha256": outputs,
+        "key_figure": output.figures.key_line(),
+        "figures": output.figures.declarations(),
+    });
+    let text = serde_json::to_string_pretty(&manifest).map_err(io::Error::other)?;
+    let path = dir.join("manifest.json");
+    fs::write(&path, text)?;
+    File::open(&path)?.sync_all()?;
+    Ok(outputs)
+}
+
+/// A finished object of the store and its key figure, from its manifest.
+pub fn cached_object(store: &Store, key: &str) -> io::Result<(Done, String)> {
+    let dir = store.object_dir(key);
+    let manifest = read_manifest(&dir)?;
+    let text = |field: &str| manifest[field].as_str().unwrap_or_default().to_string();
+    Ok((
+        Done {
+            outputs: text("outputs_sha256"),
+            dir,
+        },
+        text("key_figure"),
+    ))
+}
+
+/// The manifest of an object.
+pub fn read_manifest(dir: &Path) -> io::Result<Value> {
+    let text = fs::read_to_string(dir.join("manifest.json"))?;
+    serde_json::from_str(&text).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))
+}
+
+/// Every table of an object.
+pub fn load_tables(dir: &Path) -> io::Result<Vec<Table>> {
+    let mut names: Vec<String> = fs::read_dir(dir)?
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".parquet"))
+        .collect();
+    names.sort();
+    names
+        .into_iter()
+        .map(|n| {
+            Ok(Table::new(
+                n.trim_end_matches(".parquet"),
+                read_parquet(&dir.join(&n))?,
+            ))
+        })
+        .collect()
+}
+
+/// CPU seconds of this process (user + system), where the platform tells.
+fn cpu_seconds() -> Option<f64> {
+    let stat = fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}

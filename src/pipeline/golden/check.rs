@@ -1,0 +1,196 @@
+//! Comparing a pipeline's results with its golden files, and rewriting them on purpose.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use super::file::{GoldenFile, Value};
+use crate::tables::read_parquet;
+use crate::tables::summary::{self, Declaration};
+
+/// A golden file that cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum GoldenError {
+    /// The folder or a file cannot be read.
+    #[error("{path}: {error}")]
+    Read {
+        /// The path.
+        path: String,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// A file is not a golden file.
+    #[error("{path}{at}: {message}")]
+    Parse {
+        /// The path.
+        path: String,
+        /// ":line:column", if known.
+        at: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// One figure compared.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// The golden file.
+    pub file: String,
+    /// `stage.figure`.
+    pub name: String,
+    /// The golden value.
+    pub golden: Value,
+    /// The value now (None if the stage or figure is missing).
+    pub now: Option<Value>,
+    /// The difference in words.
+    pub difference: String,
+    /// The tolerance in words.
+    pub tolerance: String,
+    /// Whether it passes.
+    pub pass: bool,
+}
+
+/// The golden files in `dir` (`*.yaml`, not its subfolders) that pin `pipeline`, by path.
+pub fn golden_files(dir: &Path, pipeline: &str) -> Result<Vec<(PathBuf, GoldenFile)>, GoldenError> {
+    fn read(path: &Path) -> impl Fn(std::io::Error) -> GoldenError + '_ {
+        move |error| GoldenError::Read {
+            path: path.display().to_string(),
+            error,
+        }
+    }
+    let mut out = Vec::new();
+    let entries = std::fs::read_dir(dir).map_err(read(dir))?;
+    let mut paths: Vec<PathBuf> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    paths.sort();
+    for path in paths {
+        let text = std::fs::read_to_string(&path).map_err(read(&path))?;
+        let file: GoldenFile = serde_yaml::from_str(&text).map_err(|e| GoldenError::Parse {
+            path: path.display().to_string(),
+            at: e
+                .location()
+                .map(|l| format!(":{}:{}", l.line(), l.column()))
+                .unwrap_or_default(),
+            message: e.to_string(),
+        })?;
+        if file.pipeline == pipeline {
+            out.push((path, file));
+        }
+    }
+    Ok(out)
+}
+
+/// A figure of a finished stage's object: a column of its summary, or its outputs' hash.
+pub fn read_figure(object: &Path, figure: &str) -> Option<Value> {
+    if figure == "outputs_sha256" {
+        let m = manifest(object)?;
+        return m["outputs_sha256"].as_str().map(|s| Value::Text(s.into()));
+    }
+    let batch = read_parquet(&object.join("summary.parquet")).ok()?;
+    Some(match summary::value(&batch, figure)? {
+        summary::Value::Number(v) => Value::Number(v),
+        summary::Value::Count(c) => Value::Number(c as f64),
+        summary::Value::Text(t) => Value::Text(t),
+    })
+}
+
+fn manifest(object: &Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(object.join("manifest.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// The unit a stage declared for a figure (its manifest's list of figures).
+pub fn declared_unit(object: &Path, figure: &str) -> Option<String> {
+    let list: Vec<Declaration> =
+        serde_json::from_value(manifest(object)?["figures"].clone()).ok()?;
+    list.into_iter().find(|d| d.name == figure).map(|d| d.unit)
+}
+
+/// Compares every figure of `files` with the objects of the stages (`objects`: stage name to
+/// object directory).
+pub fn compare(files: &[(PathBuf, GoldenFile)], objects: &HashMap<String, PathBuf>) -> Vec<Row> {
+    let mut rows = Vec::new();
+    for (path, file) in files {
+        let shown = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        for f in &file.figures {
+            let object = objects.get(&f.stage);
+            let now = object.and_then(|dir| read_figure(dir, &f.figure));
+            let unit = object.and_then(|dir| declared_unit(dir, &f.figure));
+            let (pass, difference) = match (&now, unit) {
+                (Some(_), Some(unit)) if unit != f.unit => {
+                    (false, format!("unit '{}', declared '{unit}'", f.unit))
+                }
+                (Some(v), _) => f.compare(v),
+                (None, _) => (false, "missing".into()),
+            };
+            rows.push(Row {
+                file: shown.clone(),
+                name: format!("{}.{}", f.stage, f.figure),
+                golden: f.value.clone(),
+                now,
+                difference,
+                tolerance: f.tolerance(),
+                pass,
+            });
+        }
+    }
+    rows
+}
+
+/// The comparison as a table, one line per figure.
+pub fn table(rows: &[Row]) -> String {
+    let mut out = format!(
+        "{:<48} {:>14} {:>14} {:>24} {:>11}  result\n",
+        "figure", "golden", "now", "difference", "tolerance"
+    );
+    for r in rows {
+        let now = r
+            .now
+            .as_ref()
+            .map(|v| v.to_string())
+            .unwrap_or_else(|| "missing".into());
+        out.push_str(&format!(
+            "{:<48} {:>14} {:>14} {:>24} {:>11}  {}\n",
+            r.name,
+            r.golden.to_string(),
+            now,
+            r.difference,
+            r.tolerance,
+            if r.pass { "pass" } else { "FAIL" }
+        ));
+    }
+    out
+}
+
+/// Rewrites the values of `file` from `objects`, keeping tolerances and reasons; returns the
+/// new file and a line for every figure that moved.
+pub fn updated(file: &GoldenFile, objects: &HashMap<String, PathBuf>) -> (GoldenFile, Vec<String>) {
+    let mut new = file.clone();
+    let mut moved = Vec::new();
+    for f in &mut new.figures {
+        let Some(now) = objects
+            .get(&f.stage)
+            .and_then(|dir| read_figure(dir, &f.figure))
+        else {
+            moved.push(format!(
+                "{}.{}: missing, kept {}",
+                f.stage, f.figure, f.value
+            ));
+            continue;
+        };
+        let same = match (&f.value, &now) {
+            (Value::Number(a), Value::Number(b)) => a == b || (a.is_nan() && b.is_nan()),
+            (a, b) => a == b,
+        };
+        if !same {
+            moved.push(format!("{}.{}: {} -> {}", f.stage, f.figure, f.value, now));
+            f.value = now;
+        }
+    }
+    (new, moved)
+}

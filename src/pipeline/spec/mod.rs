@@ -1,0 +1,306 @@
+//! Pipeline files: YAML, written by hand. The schema:
+//!
+//! ```yaml
+//! pipeline: lattice-demo        # name: letters, digits, '-' and '_'
+//! seed: 2026                    # every stage's seed derives from it and the stage's name
+//! defaults:                     # shared by the stages that use them
+//!   dt: 1.0e-4                  # s
+//!   integrator: verlet          # or paper
+//!   energy_ledger: true         # false: no energy audit, faster steps
+//!   guards: {every: 256}        # guard limits (kernel/guards.rs), each optional
+//! materials:                    # named, referenced by stages, never copied
+//!   fault-rock:
+//!     preset: paper-table-6-1   # or paper-table-4-2-2; any field below overrides it
+//!     beta: 1.10                # the paper's symbols are accepted as aliases
+//! stages:
+//!   fault:
+//!     kind: lattice             # see `edem-pipe dag` and README.md for the kinds
+//!     material: fault-rock
+//!     rows: 5
+//!   bonds:
+//!     kind: bond
+//!     needs: [fault]            # a name or a list
+//! ```
+//!
+//! Parsing types every stage's parameters once and resolves them completely (materials
+//! replaced by their values, defaults filled in): the typed value is what the stage runs
+//! with, and its canonical JSON, not the text, enters the cache key, so formatting, comments
+//! and key order change nothing. Errors and rerun reasons name each field as the user wrote
+//! it, at its line and column (`spelling.rs`).
+
+mod materials;
+mod text;
+
+use std::sync::Arc;
+
+use serde_yaml::Value;
+
+use self::materials::parse_materials;
+use self::text::{check_size_and_nesting, is_identifier, key_text, unknown_field, with_suggestion};
+use super::input_error::InputError;
+use super::locate::key_position;
+use super::spelling::Spelling;
+use crate::stages::params::{Integration, ParamError, Params, Resolver};
+use crate::stages::{self, StageKind};
+use crate::words::suggestion;
+
+pub use self::text::MAX_FILE_BYTES;
+
+/// A parsed, resolved pipeline.
+#[derive(Clone, Debug)]
+pub struct Pipeline {
+    /// Its name.
+    pub name: String,
+    /// The file as named by the user (for messages).
+    pub file: String,
+    /// The pipeline seed.
+    pub seed: u64,
+    /// Stages in file order.
+    pub stages: Vec<Stage>,
+}
+
+/// A stage of a pipeline, resolved.
+#[derive(Clone, Debug)]
+pub struct Stage {
+    /// Its name.
+    pub name: String,
+    /// Its kind.
+    pub kind: &'static StageKind,
+    /// The stages it needs, in the order given.
+    pub needs: Vec<String>,
+    /// Its parameters, typed and resolved (materials as values, defaults filled in).
+    pub params: Arc<dyn Params>,
+    /// Their canonical JSON: what the cache key hashes.
+    pub canonical: serde_json::Value,
+    /// How the user wrote each field, and where.
+    pub spelling: Spelling,
+    /// Where its name stands in the file (line, column).
+    pub position: (usize, usize),
+}
+
+const TOP_LEVEL: [&str; 5] = ["pipeline", "seed", "defaults", "materials", "stages"];
+
+/// Parses pipeline text. `file` is how messages name the file.
+pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
+    let at = |path: &[&str]| key_position(text, path).unwrap_or((0, 0));
+    check_size_and_nesting(file, text)?;
+    let root: Value = serde_yaml::from_str(text).map_err(|e| {
+        let position = e
+            .location()
+            .map(|l| (l.line(), l.column()))
+            .unwrap_or((0, 0));
+        InputError::at(file, position, format!("not valid YAML: {e}"))
+    })?;
+    let Value::Mapping(root) = root else {
+        return Err(InputError::at(
+            file,
+            (1, 1),
+            "a pipeline file is a mapping with 'pipeline', 'seed' and 'stages'",
+        ));
+    };
+    for key in root.keys() {
+        let name = key_text(key);
+        if !TOP_LEVEL.contains(&name.as_str()) {
+            let hint = suggestion(&name, TOP_LEVEL);
+            return Err(
+                InputError::at(file, at(&[&name]), format!("unknown key '{name}'{hint}"))
+                    .on_field(&name),
+            );
+        }
+    }
+    let name = match root.get("pipeline") {
+        Some(Value::String(s)) if is_identifier(s) => s.clone(),
+        Some(_) => {
+            return Err(InputError::at(
+                file,
+                at(&["pipeline"]),
+                "the pipeline name must be letters, digits, '-' or '_'",
+            )
+            .on_field("pipeline"));
+        }
+        None => {
+            return Err(
+                InputError::at(file, (1, 1), "missing 'pipeline: NAME'").on_field("pipeline")
+            );
+        }
+    };
+    let seed = match root.get("seed") {
+        Some(v) => v.as_u64().ok_or_else(|| {
+            InputError::at(
+                file,
+                at(&["seed"]),
+                "the seed must be a whole number from 0 to 2^64-1",
+            )
+            .on_field("seed")
+        })?,
+        None => return Err(InputError::at(file, (1, 1), "missing 'seed: N'").on_field("seed")),
+    };
+    let resolver = Resolver {
+        defaults: parse_defaults(file, text, root.get("defaults"))?,
+        materials: parse_materials(file, text, root.get("materials"))?,
+    };
+    let Some(Value::Mapping(stage_map)) = root.get("stages") else {
+        return Err(InputError::at(
+            file,
+            at(&["stages"]),
+            "missing 'stages:', a mapping of stage names to stages",
+        )
+        .on_field("stages"));
+    };
+    if stage_map.is_empty() {
+        return Err(
+            InputError::at(file, at(&["stages"]), "a pipeline needs at least one stage")
+                .on_field("stages"),
+        );
+    }
+    let materials = match root.get("materials") {
+        Some(Value::Mapping(m)) => Some(m),
+        _ => None,
+    };
+    let mut stages = Vec::new();
+    for (key, body) in stage_map {
+        stages.push(parse_stage(
+            file,
+            text,
+            &key_text(key),
+            body,
+            materials,
+            &resolver,
+        )?);
+    }
+    Ok(Pipeline {
+        name,
+        file: file.to_string(),
+        seed,
+        stages,
+    })
+}
+
+/// The pipeline's `defaults:`: the integration group, checked.
+fn parse_defaults(
+    file: &str,
+    text: &str,
+    value: Option<&Value>,
+) -> Result<Integration, InputError> {
+    let Some(value) = value else {
+        return Ok(Integration::default());
+    };
+    let err = |e: ParamError| {
+        let field = match unknown_field(&e.message) {
+            Some(u) if e.path.is_empty() => u,
+            Some(u) if !e.path.ends_with(u.as_str()) => format!("{}.{u}", e.path),
+            _ => e.path.clone(),
+        };
+        let top_level = !field.contains('.');
+        let fields = &stages::params::integration::FIELDS;
+        let message = with_suggestion(&e.message, top_level.then_some(&fields[..]));
+        let mut path = vec!["defaults"];
+        path.extend(field.split(['.', '[']).filter(|s| !s.is_empty()));
+        InputError::at(file, key_position(text, &path).unwrap_or((0, 0)), message)
+            .on_field(&format!("defaults.{field}"))
+    };
+    let defaults: Integration = serde_path_to_error::deserialize(value.clone()).map_err(|e| {
+        let path = e.path().to_string();
+        err(ParamError::new(
+            if path == "." { "" } else { &path },
+            e.inner().to_string(),
+        ))
+    })?;
+    defaults.check().map_err(err)?;
+    Ok(defaults)
+}
+
+fn parse_stage(
+    file: &str,
+    text: &str,
+    stage_name: &str,
+    body: &Value,
+    materials: Option<&serde_yaml::Mapping>,
+    resolver: &Resolver,
+) -> Result<Stage, InputError> {
+    let position = key_position(text, &["stages", stage_name]).unwrap_or((0, 0));
+    let err = |path: &[&str], message: String, field: &str| {
+        let mut full = vec!["stages", stage_name];
+        full.extend_from_slice(path);
+        InputError::at(file, key_position(text, &full).unwrap_or((0, 0)), message)
+            .in_stage(stage_name)
+            .on_field(field)
+    };
+    if !is_identifier(stage_name) {
+        return Err(err(
+            &[],
+            "a stage name must be letters, digits, '-' or '_'".into(),
+            "",
+        ));
+    }
+    let Value::Mapping(body) = body else {
+        return Err(err(
+            &[],
+            "a stage is a mapping with 'kind' and its parameters".into(),
+            "",
+        ));
+    };
+    let kind_name = match body.get("kind") {
+        Some(Value::String(k)) => k.clone(),
+        Some(_) => return Err(err(&["kind"], "'kind' must be a name".into(), "kind")),
+        None => return Err(err(&[], "missing 'kind'".into(), "kind")),
+    };
+    let kind = stages::kind(&kind_name).ok_or_else(|| {
+        let hint = suggestion(&kind_name, stages::REGISTRY.iter().map(|k| k.name));
+        let known: Vec<&str> = stages::REGISTRY.iter().map(|k| k.name).collect();
+        err(
+            &["kind"],
+            format!(
+                "unknown kind '{kind_name}' (known: {}){hint}",
+                known.join(", ")
+            ),
+            "kind",
+        )
+    })?;
+    let needs = match body.get("needs") {
+        None => Vec::new(),
+        Some(Value::String(s)) => vec![s.clone()],
+        Some(Value::Sequence(list)) => list
+            .iter()
+            .map(|v| v.as_str().map(str::to_string))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| err(&["needs"], "'needs' lists stage names".into(), "needs"))?,
+        Some(_) => {
+            return Err(err(
+                &["needs"],
+                "'needs' is a stage name or a list of them".into(),
+                "needs",
+            ));
+        }
+    };
+    let mut params = body.clone();
+    params.remove("kind");
+    params.remove("needs");
+    let spelling = Spelling::of_stage(text, stage_name, &params, materials, kind.dynamic);
+    let typed = (kind.parse)(Value::Mapping(params), resolver).map_err(|e| {
+        let mut fields = kind.all_fields();
+        fields.extend(["kind", "needs"]);
+        let path = match unknown_field(&e.message) {
+            Some(u) if e.path.is_empty() => u,
+            Some(u) if !e.path.ends_with(u.as_str()) => format!("{}.{u}", e.path),
+            _ => e.path.clone(),
+        };
+        let written = spelling.of(&path);
+        let top_level = !path.contains(['.', '[']);
+        let candidates = top_level.then_some(fields.as_slice());
+        let last = written.key.rsplit('.').next().unwrap_or(&written.key);
+        let message = with_suggestion(&e.rendered(last), candidates);
+        InputError::at(file, written.position, message)
+            .in_stage(stage_name)
+            .on_field(&written.key)
+    })?;
+    Ok(Stage {
+        name: stage_name.to_string(),
+        kind,
+        needs,
+        canonical: typed.canonical(),
+        params: Arc::from(typed),
+        spelling,
+        position,
+    })
+}

@@ -1,0 +1,422 @@
+//! `packing`: the paper's section-4 assembly before compression (4.2, Table 4.2.1): inner discs
+//! with log-normal radii (eq. 4.2.1), placed without overlap by a seeded generator, inside a
+//! ring of wall elements and an outer frame.
+//!
+//! The paper's numbers do not fit together: 1,800 discs of mean radius 3.5 m and sd 1.0 m cover
+//! more area (about 75,000 m^2) than the 400 x 200 m box holds (80,000 m^2) at any packing a
+//! disc assembly reaches. We keep the count, the box and the shape of the distribution, and
+//! scale every radius by one factor so that the discs cover `area_fraction` of the box (default
+//! 0.82, a compressed 2D polydisperse assembly); then they are placed in a box enlarged so that
+//! they cover only `loose_fraction` of it, from which the compression stage presses them in.
+//!
+//! Groups: `inner`, `wall_bottom` and `wall_top` (the corners with them), `wall_left`,
+//! `wall_right`, `frame`.
+
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+use rand_distr::{Distribution, LogNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::kernel::{ElementSet, Material, Motion};
+use crate::stages::params::{MaterialParam, StageParams, count, parse, positive};
+use crate::stages::shared::random::uniform;
+use crate::stages::{ParamError, ProgressFn, StageError, StageInput, StageKind, StageOutput};
+use crate::tables::elements;
+use crate::tables::materials::divisions_table;
+use crate::tables::summary::Figures;
+
+/// Parameters of a `packing` stage (defaults: the paper's Table 4.2.1).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PackingParams {
+    /// The material of the inner discs, walls and frame.
+    pub material: MaterialParam,
+    /// Inner discs (default: 1,800).
+    #[serde(default = "d_count")]
+    pub count: usize,
+    /// Width of the compressed model, m (default: 400).
+    #[serde(default = "d_width")]
+    pub width: f64,
+    /// Height of the compressed model, m (default: 200).
+    #[serde(default = "d_height")]
+    pub height: f64,
+    /// mu of eq. 4.2.1, the mean radius before scaling, m (default: 3.5).
+    #[serde(default = "d_mean")]
+    pub mean_radius: f64,
+    /// sigma of eq. 4.2.1, m (default: 1.0).
+    #[serde(default = "d_sd")]
+    pub sd_radius: f64,
+    /// Radii are drawn within [min_radius, max_radius] before scaling, m (default: 2.5, the
+    /// paper's smallest element size 5.0 m as a diameter).
+    #[serde(default = "d_min")]
+    pub min_radius: f64,
+    /// Default: 6.25 (the largest size, 12.5 m, as a diameter).
+    #[serde(default = "d_max")]
+    pub max_radius: f64,
+    /// Fraction of the width x height box the scaled discs cover (default: 0.82).
+    #[serde(default = "d_area")]
+    pub area_fraction: f64,
+    /// Fraction of the enlarged placement box they cover (default: 0.5).
+    #[serde(default = "d_loose")]
+    pub loose_fraction: f64,
+    /// Radius of the wall and frame elements, m (default: 2.5).
+    #[serde(default = "d_wall")]
+    pub wall_radius: f64,
+    /// Outer frame elements (default: 166).
+    #[serde(default = "d_frame")]
+    pub frame_count: usize,
+}
+
+fn d_count() -> usize {
+    1800
+}
+fn d_width() -> f64 {
+    400.0
+}
+fn d_height() -> f64 {
+    200.0
+}
+fn d_mean() -> f64 {
+    3.5
+}
+fn d_sd() -> f64 {
+    1.0
+}
+fn d_min() -> f64 {
+    2.5
+}
+fn d_max() -> f64 {
+    6.25
+}
+fn d_area() -> f64 {
+    0.82
+}
+fn d_loose() -> f64 {
+    0.5
+}
+fn d_wall() -> f64 {
+    2.5
+}
+fn d_frame() -> usize {
+    166
+}
+
+/// Most inner discs a packing stage places.
+pub const MAX_DISCS: usize = 2_000_000;
+
+impl StageParams for PackingParams {
+    fn material(&mut self) -> Option<&mut MaterialParam> {
+        Some(&mut self.material)
+    }
+
+    fn check(&self) -> Result<(), ParamError> {
+        count("count", self.count, MAX_DISCS)?;
+        for (name, v) in [
+            ("width", self.width),
+            ("height", self.height),
+            ("mean_radius", self.mean_radius),
+            ("sd_radius", self.sd_radius),
+            ("min_radius", self.min_radius),
+            ("max_radius", self.max_radius),
+            ("wall_radius", self.wall_radius),
+        ] {
+            positive(name, v)?;
+        }
+        if self.min_radius >= self.max_radius {
+            return Err(ParamError::new(
+                "max_radius",
+                "must be larger than min_radius",
+            ));
+        }
+        if !(self.min_radius..=self.max_radius).contains(&self.mean_radius) {
+            return Err(ParamError::new(
+                "mean_radius",
+                "must lie within [min_radius, max_radius]",
+            ));
+        }
+        for (name, v) in [
+            ("area_fraction", self.area_fraction),
+            ("loose_fraction", self.loose_fraction),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v < 0.91) {
+                return Err(ParamError::new(name, format!("{v} must lie in (0, 0.91)")));
+            }
+        }
+        if self.loose_fraction > self.area_fraction {
+            return Err(ParamError::new(
+                "loose_fraction",
+                "must not exceed area_fraction",
+            ));
+        }
+        if self.frame_count > MAX_DISCS {
+            return Err(ParamError::new(
+                "frame_count",
+                format!("more than {MAX_DISCS}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The `packing` kind.
+pub const KIND: StageKind = StageKind {
+    name: "packing",
+    version: 2,
+    uses_seed: true,
+    reads: &[],
+    writes: &["elements", "divisions", "summary"],
+    fields: &[
+        "material",
+        "count",
+        "width",
+        "height",
+        "mean_radius",
+        "sd_radius",
+        "min_radius",
+        "max_radius",
+        "area_fraction",
+        "loose_fraction",
+        "wall_radius",
+        "frame_count",
+    ],
+    dynamic: false,
+    parse: parse::<PackingParams>,
+    run,
+};
+
+/// Radii from the log-normal distribution of eq. 4.2.1 with mean `mu` and sd `sigma`
+/// (lambda = ln mu - zeta^2/2, zeta^2 = ln(1 + sigma^2/mu^2)), redrawn outside [lo, hi].
+pub fn log_normal_radii(
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    mu: f64,
+    sigma: f64,
+    lo: f64,
+    hi: f64,
+) -> Vec<f64> {
+    let zeta2 = (1.0 + sigma * sigma / (mu * mu)).ln(); // (4.2.1b)
+    let lambda = mu.ln() - 0.5 * zeta2; // (4.2.1a)
+    let dist = LogNormal::new(lambda, zeta2.sqrt()).expect("finite, positive parameters");
+    let mut radii = Vec::with_capacity(n);
+    while radii.len() < n {
+        let r: f64 = dist.sample(rng);
+        if (lo..=hi).contains(&r) {
+            radii.push(r);
+        }
+    }
+    radii
+}
+
+/// Places discs of `radii`, largest first, at seeded uniform positions in a `w` x `h` box
+/// where they overlap none placed before; returns (x, z, r) in placement order.
+fn place(
+    rng: &mut ChaCha8Rng,
+    radii: &[f64],
+    (w, h): (f64, f64),
+    loose_fraction: f64,
+    progress: ProgressFn,
+) -> Result<Vec<(f64, f64, f64)>, StageError> {
+    // Largest first; the order of the drawn radii is kept for equal sizes (stable sort).
+    let mut order: Vec<usize> = (0..radii.len()).collect();
+    order.sort_by(|&a, &b| radii[b].total_cmp(&radii[a]));
+    let r_max = radii.iter().cloned().fold(0.0, f64::max);
+    let cell = 2.0 * r_max;
+    let columns = ((w / cell).ceil() as usize).max(1);
+    let rows = ((h / cell).ceil() as usize).max(1);
+    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); columns * rows];
+    let mut placed: Vec<(f64, f64, f64)> = Vec::with_capacity(radii.len());
+    const ATTEMPTS: usize = 20_000;
+    let total = order.len() as u64;
+    for (n, &k) in order.iter().enumerate() {
+        if n % 8192 == 0 {
+            progress(n as u64, total);
+        }
+        let r = radii[k];
+        let mut done = false;
+        for _ in 0..ATTEMPTS {
+            let x = r + uniform(rng) * (w - 2.0 * r);
+            let z = r + uniform(rng) * (h - 2.0 * r);
+            let (cx, cz) = (
+                ((x / cell) as usize).min(columns - 1),
+                ((z / cell) as usize).min(rows - 1),
+            );
+            let free = (cx.saturating_sub(1)..=(cx + 1).min(columns - 1)).all(|gx| {
+                (cz.saturating_sub(1)..=(cz + 1).min(rows - 1)).all(|gz| {
+                    grid[gz * columns + gx].iter().all(|&o| {
+                        let (ox, oz, or) = placed[o];
+                        (ox - x).powi(2) + (oz - z).powi(2) >= (or + r).powi(2)
+                    })
+                })
+            });
+            if free {
+                grid[cz * columns + cx].push(placed.len());
+                placed.push((x, z, r));
+                done = true;
+                break;
+            }
+        }
+        if !done {
+            return Err(StageError::new(format!(
+                "could not place disc {} of {} (radius {r:.3} m) without overlap in {ATTEMPTS} tries; \
+                 lower loose_fraction (now {loose_fraction})",
+                n + 1,
+                radii.len(),
+            )));
+        }
+    }
+    progress(total, total);
+    Ok(placed)
+}
+
+/// Walls: touching discs along the four sides, just outside the placement box, enlarged with
+/// it: the compression shrinks the ring about its centre to wall_radius, touching, around
+/// width x height (240 walls for the paper's box). Returns how many.
+fn walls(
+    e: &mut ElementSet,
+    groups: &mut Vec<&'static str>,
+    material: &Material,
+    rw: f64,
+    (w, h): (f64, f64),
+) -> usize {
+    let (nx, nz) = (
+        (w / (2.0 * rw)).round() as usize + 1,
+        (h / (2.0 * rw)).round() as usize + 1,
+    );
+    let before = e.len();
+    let step_x = (w + 2.0 * rw) / nx as f64;
+    let step_z = (h + 2.0 * rw) / nz as f64;
+    for i in 0..=nx {
+        let x = -rw + i as f64 * step_x;
+        for (z, side) in [(-rw, "wall_bottom"), (h + rw, "wall_top")] {
+            e.push(x, z, rw, 0, material, Motion::FIXED);
+            groups.push(side);
+        }
+    }
+    for j in 1..nz {
+        let z = -rw + j as f64 * step_z;
+        for (x, side) in [(-rw, "wall_left"), (w + rw, "wall_right")] {
+            e.push(x, z, rw, 0, material, Motion::FIXED);
+            groups.push(side);
+        }
+    }
+    e.len() - before
+}
+
+/// Frame: `count` elements of radius `r` evenly along a rectangle two wall diameters (of
+/// radius `rw`) outside the walls.
+fn frame(
+    e: &mut ElementSet,
+    groups: &mut Vec<&'static str>,
+    material: &Material,
+    (r, rw, count): (f64, f64, usize),
+    (w, h): (f64, f64),
+) {
+    let (x0, z0) = (-5.0 * rw, -5.0 * rw);
+    let (fw, fh) = (w + 10.0 * rw, h + 10.0 * rw);
+    let perimeter = 2.0 * (fw + fh);
+    for f in 0..count {
+        let s = perimeter * f as f64 / count as f64;
+        let (x, z) = if s < fw {
+            (x0 + s, z0)
+        } else if s < fw + fh {
+            (x0 + fw, z0 + s - fw)
+        } else if s < 2.0 * fw + fh {
+            (x0 + fw - (s - fw - fh), z0 + fh)
+        } else {
+            (x0, z0 + fh - (s - 2.0 * fw - fh))
+        };
+        e.push(x, z, r, 0, material, Motion::FIXED);
+        groups.push("frame");
+    }
+}
+
+fn run(input: &StageInput) -> Result<StageOutput, StageError> {
+    let p: &PackingParams = input.params()?;
+    let material = *p
+        .material
+        .get()
+        .ok_or_else(|| StageError::new("packing: its material was not resolved"))?;
+    let mut rng = ChaCha8Rng::seed_from_u64(input.seed);
+    let mut radii = log_normal_radii(
+        &mut rng,
+        p.count,
+        p.mean_radius,
+        p.sd_radius,
+        p.min_radius,
+        p.max_radius,
+    );
+    let area: f64 = radii.iter().map(|r| std::f64::consts::PI * r * r).sum();
+    let scale = (p.area_fraction * p.width * p.height / area).sqrt();
+    for r in &mut radii {
+        *r *= scale;
+    }
+    let enlarge = (p.area_fraction / p.loose_fraction).sqrt();
+    let (w, h) = (p.width * enlarge, p.height * enlarge);
+    let placed = place(&mut rng, &radii, (w, h), p.loose_fraction, input.progress)?;
+    let mut e = ElementSet::default();
+    let mut groups: Vec<&str> = Vec::new();
+    for &(x, z, r) in &placed {
+        e.push(x, z, r, 0, &material, Motion::Free);
+        groups.push("inner");
+    }
+    let rw = p.wall_radius * enlarge;
+    let walls = walls(&mut e, &mut groups, &material, rw, (w, h));
+    let frame_sizes = (p.wall_radius, rw, p.frame_count);
+    frame(&mut e, &mut groups, &material, frame_sizes, (w, h));
+    let n = placed.len() as f64;
+    let mean = placed.iter().map(|p| p.2).sum::<f64>() / n;
+    let sd = (placed.iter().map(|p| (p.2 - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let (lo, hi) = placed.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
+        (a.min(p.2), b.max(p.2))
+    });
+    let mut f = Figures::new();
+    f.count(
+        "inner_elements",
+        placed.len(),
+        "discs placed inside the walls",
+    )
+    .key("{} discs");
+    f.count("wall_elements", walls, "elements of the wall ring");
+    f.count(
+        "frame_elements",
+        p.frame_count,
+        "elements of the outer frame",
+    );
+    f.count("elements", e.len(), "all elements");
+    f.number(
+        "radius_scale",
+        scale,
+        "1",
+        "the factor on every drawn radius that makes the discs cover area_fraction of the box",
+    );
+    f.number(
+        "mean_radius_m",
+        mean,
+        "m",
+        "mean radius of the placed discs",
+    )
+    .key("mean r {}");
+    f.number("sd_radius_m", sd, "m", "standard deviation of their radii")
+        .key("sd {}");
+    f.number("min_radius_m", lo, "m", "smallest radius");
+    f.number("max_radius_m", hi, "m", "largest radius");
+    f.number(
+        "placement_width_m",
+        w,
+        "m",
+        "width of the enlarged placement box",
+    );
+    f.number(
+        "placement_height_m",
+        h,
+        "m",
+        "height of the enlarged placement box",
+    );
+    Ok(StageOutput::new(
+        vec![
+            elements::to_table(&e, &groups),
+            divisions_table(&[material]),
+        ],
+        f,
+    ))
+}

@@ -1,0 +1,289 @@
+//! The scene a dynamic stage runs: a model loaded from the stage it needs (continued exactly
+//! if that stage ran one), handed on as state tables; the guards that stop a stage going bad
+//! (`kernel/guards.rs`), with its last good state for the diagnostic folder; and the energy
+//! ledger every stage keeps and reports with its numerical figures.
+
+use crate::kernel::{BreakCause, BreakEvent, Guard, GuardTrip, Simulation, Snapshot};
+use crate::stages::params::Integration;
+use crate::stages::{StageError, StageInput};
+use crate::tables::Table;
+use crate::tables::state::{pore_springs_table, snapshot_from, snapshot_tables};
+use crate::tables::summary::Figures;
+
+/// The tables a dynamic stage needs from upstream; the other state tables are read when there
+/// (a model that a stage already ran continues exactly).
+pub const MODEL_TABLES: &[&str] = &["elements", "divisions", "pore_springs"];
+
+/// The list of table names a stage writes: every state table, then the given ones.
+macro_rules! state_tables_and {
+    ($($name:literal),* $(,)?) => {
+        &[
+            "elements",
+            "divisions",
+            "pore_springs",
+            "contacts",
+            "clock",
+            "neighbour_reference",
+            $($name),*
+        ]
+    };
+}
+pub(crate) use state_tables_and;
+
+/// Every table a model carries from one stage to the next.
+pub const STATE_TABLES: &[&str] = state_tables_and!();
+
+/// A model being run by a stage, with its elements' group names.
+#[derive(Clone)]
+pub struct Scene {
+    /// The model.
+    pub sim: Simulation,
+    /// Group name of each element (`bottom`, `top`, `left`, `right`, `inner`, ...).
+    pub groups: Vec<String>,
+    /// The stage's name for messages.
+    stage: &'static str,
+    /// The runtime guards.
+    pub guard: Guard,
+    /// The largest |relative balance error| of the ledger's earlier segments and of the
+    /// current one at the guards' checks.
+    worst_balance: f64,
+    /// Whether the stage keeps the energy ledger.
+    ledger: bool,
+}
+
+impl Scene {
+    /// The model of the stage it needs: continued where it stopped if that stage ran it
+    /// (its clock is there), else a new simulation of its elements and pore springs. The
+    /// neighbour skin is a tenth of the smallest radius. The guards check the model before the
+    /// first step: a model that starts with deep overlaps is refused.
+    pub fn load(
+        input: &StageInput,
+        integration: &Integration,
+        stage: &'static str,
+    ) -> Result<Scene, StageError> {
+        let mut config = integration.scene_config();
+        let mut tables: Vec<Table> = Vec::new();
+        for name in STATE_TABLES {
+            if let Ok(t) = input.upstream_table(name) {
+                tables.push(t.clone());
+            }
+        }
+        let has = |tables: &[Table], n: &str| tables.iter().any(|t| t.name == n);
+        if !has(&tables, "pore_springs") {
+            tables.push(pore_springs_table(&Default::default()));
+        }
+        let fresh = !has(&tables, "clock");
+        if fresh {
+            let empty = Snapshot {
+                elements: Default::default(),
+                pore_springs: Default::default(),
+                materials: Vec::new(),
+                contacts: Default::default(),
+                list_x: Vec::new(),
+                list_z: Vec::new(),
+                step: 0,
+                builds: 0,
+                needs_rebuild: true,
+            };
+            for t in snapshot_tables(&empty, &[]) {
+                if !has(&tables, &t.name) {
+                    tables.push(t);
+                }
+            }
+        }
+        let (snapshot, groups) = snapshot_from(&tables).map_err(|e| {
+            StageError::new(format!("{stage}: the model it needs is unreadable: {e}"))
+        })?;
+        let smallest = snapshot
+            .elements
+            .radius
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        if !smallest.is_finite() {
+            return Err(StageError::new(format!(
+                "{stage}: the model has no elements"
+            )));
+        }
+        config.skin = 0.1 * smallest;
+        let sim = if fresh {
+            Simulation::new(
+                snapshot.elements,
+                snapshot.pore_springs,
+                snapshot.materials,
+                config,
+            )
+        } else {
+            Simulation::resume(snapshot, config)
+        }
+        .map_err(|e| StageError::new(format!("{stage}: {e}")))?;
+        let mut scene = Scene {
+            sim,
+            groups,
+            stage,
+            guard: Guard::new(integration.guard_limits()),
+            worst_balance: 0.0,
+            ledger: config.energy_ledger,
+        };
+        if let Err(trip) = scene.guard.check(&scene.sim) {
+            return Err(StageError::new(format!(
+                "{stage}: refused before the first step: {trip}"
+            )));
+        }
+        Ok(scene)
+    }
+
+    /// The stage's name, for messages.
+    pub fn stage(&self) -> &'static str {
+        self.stage
+    }
+
+    /// The mean rest length of the pore springs, m: the element spacing of a lattice.
+    pub fn spacing(&self) -> f64 {
+        let l = &self.sim.pore_springs.rest_length;
+        l.iter().sum::<f64>() / l.len().max(1) as f64
+    }
+
+    /// The element of group `name` whose centre is nearest to x (ties: the lower index).
+    pub fn nearest_in_group(&self, name: &str, x: f64) -> Option<u32> {
+        let d = |m: u32| (self.sim.elements.x[m as usize] - x).abs();
+        self.group(name)
+            .into_iter()
+            .min_by(|&a, &b| d(a).total_cmp(&d(b)).then(a.cmp(&b)))
+    }
+
+    /// The elements of group `name`, ascending.
+    pub fn group(&self, name: &str) -> Vec<u32> {
+        (0..self.groups.len() as u32)
+            .filter(|&i| self.groups[i as usize] == name)
+            .collect()
+    }
+
+    /// The model's state tables, to hand on.
+    pub fn tables(&self) -> Vec<Table> {
+        let groups: Vec<&str> = self.groups.iter().map(String::as_str).collect();
+        snapshot_tables(&self.sim.snapshot(), &groups)
+    }
+
+    /// One step, then the guards when it is their time; a stage they stop fails with their
+    /// diagnosis and its last good state.
+    pub fn step(&mut self) -> Result<u32, StageError> {
+        let report = self.sim.step();
+        if let Err(trip) = self.guard.after_step(&self.sim) {
+            return Err(self.stopped(trip));
+        }
+        if self.sim.step.is_multiple_of(self.guard.limits.every) {
+            self.note_balance();
+        }
+        Ok(report.breaks)
+    }
+
+    /// Starts a new segment of the energy ledger: a stage that changes the model between steps
+    /// in a way no force accounts for (cracking pore springs by hand, resizing elements) calls
+    /// it after the change, so that the balance covers what the physics did.
+    pub fn restart_ledger(&mut self) {
+        self.note_balance();
+        self.sim.set_energy_ledger(self.ledger);
+    }
+
+    fn note_balance(&mut self) {
+        if let Some(l) = self.sim.energy() {
+            self.worst_balance = self.worst_balance.max(l.relative_balance_error().abs());
+        }
+    }
+
+    /// Runs the guards now (a stage calls it before it hands its model on).
+    pub fn check_guards(&mut self) -> Result<(), StageError> {
+        self.guard
+            .check(&self.sim)
+            .map_err(|trip| self.stopped(trip))
+    }
+
+    fn stopped(&self, trip: GuardTrip) -> StageError {
+        let groups: Vec<&str> = self.groups.iter().map(String::as_str).collect();
+        StageError {
+            message: format!("{}: {trip}", self.stage),
+            diagnostic: self
+                .guard
+                .last_good()
+                .map(|snapshot| snapshot_tables(snapshot, &groups)),
+        }
+    }
+
+    /// The numerical figures every dynamic stage reports, after its own: the energy ledger
+    /// since its last restart and the worst balance error of the whole stage, the guards'
+    /// checks and the elements that left the domain.
+    pub fn numerics(&self, f: &mut Figures) {
+        if let Some(l) = self.sim.energy() {
+            f.number(
+                "energy_stored_j",
+                l.stored(),
+                "J",
+                "kinetic plus elastic energy at the end (since the ledger's last restart)",
+            );
+            f.number(
+                "energy_work_in_j",
+                l.flows.work_in(),
+                "J",
+                "work done on the model by supports, anchors and gravity",
+            );
+            f.number(
+                "energy_dissipated_j",
+                l.flows.dissipated(),
+                "J",
+                "energy taken by dashpots, friction and global damping",
+            );
+            f.number(
+                "energy_released_by_cracks_j",
+                l.flows.released,
+                "J",
+                "elastic energy of pore springs at the moment they cracked",
+            );
+            f.number(
+                "energy_balance_error_j",
+                l.balance_error(),
+                "J",
+                "stored minus (start + work in - dissipated - released): zero for an exact scheme",
+            );
+            f.number(
+                "energy_balance_error_relative",
+                l.relative_balance_error(),
+                "1",
+                "the balance error over the largest energy involved, at the end",
+            );
+            f.number(
+                "energy_balance_error_relative_worst",
+                self.worst_balance.max(l.relative_balance_error().abs()),
+                "1",
+                "the largest |relative balance error| at any guard check of the stage",
+            );
+        }
+        f.count(
+            "guard_checks",
+            self.guard.checks() as usize,
+            "times the runtime guards checked the model",
+        );
+        f.count(
+            "elements_outside_domain",
+            self.guard.outside().len(),
+            "elements farther from the model than its own size at the last check",
+        );
+    }
+}
+
+/// The cracks of a stage by cause: `cracks` (a key figure), `tension_cracks`, `shear_cracks`.
+/// `what` says which pore springs count ("pore springs that cracked after the trigger").
+pub fn crack_figures(f: &mut Figures, cracks: &[BreakEvent], what: &'static str) {
+    let by = |cause: BreakCause| cracks.iter().filter(|c| c.cause == cause).count();
+    f.count("cracks", cracks.len(), what).key("{} cracks");
+    f.count(
+        "tension_cracks",
+        by(BreakCause::Tension),
+        "of them in tension: R >= beta*L (2.4.4)",
+    );
+    f.count(
+        "shear_cracks",
+        by(BreakCause::Shear),
+        "of them in shear: |f_ps| > C + mu*f_pn (2.4.5)",
+    );
+}

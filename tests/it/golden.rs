@@ -1,0 +1,135 @@
+//! The golden comparison: `edem-pipe golden check` passes on the paper pipeline as committed,
+//! fails with a readable table when a parameter moves a pinned figure (and only there), and
+//! the deterministic stages' hashes are the same on one thread as on all of them.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use crate::support::{PAPER, Project, Run, copy_dir, paper};
+use edem_pipe::pipeline::golden::check::golden_files;
+use edem_pipe::pipeline::golden::file::Value;
+
+fn golden_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("golden")
+}
+
+/// The paper pipeline (run once for all tests) checked once against the committed golden files.
+fn checked() -> &'static (&'static Project, Run) {
+    static RUN: OnceLock<(&'static Project, Run)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let p = paper();
+        let dir = golden_dir();
+        let r = p.run(&[
+            "golden",
+            "check",
+            "pipelines/paper.yaml",
+            "--golden",
+            dir.to_str().unwrap(),
+        ]);
+        (p, r)
+    })
+}
+
+fn failing(r: &Run) -> Vec<String> {
+    r.stdout
+        .lines()
+        .filter(|l| l.ends_with("FAIL") && !l.contains("figures in"))
+        .filter_map(|l| l.split_whitespace().next().map(String::from))
+        .collect()
+}
+
+#[test]
+fn the_paper_pipeline_matches_its_golden_files() {
+    let (_, r) = checked();
+    assert_eq!(r.code, 0, "{}", r.describe());
+    assert!(failing(r).is_empty(), "{}", r.describe());
+    assert!(r.stdout.contains(" 0 FAIL"), "{}", r.describe());
+}
+
+#[test]
+fn a_moved_barrier_factor_fails_exactly_the_figure_it_moves() {
+    let (base, _) = checked();
+    let p = Project::new("golden-perturbed");
+    copy_dir(&base.dir.join("pipelines"), &p.dir.join("pipelines"));
+    let edited = PAPER.replacen(
+        "barrier: {start: 750.0, factor: 1.1, scale: [cohesion, strain]}",
+        "barrier: {start: 750.0, factor: 1.3, scale: [cohesion, strain]}",
+        1,
+    );
+    assert_ne!(edited, PAPER);
+    p.write("pipelines/paper.yaml", &edited);
+    let dir = golden_dir();
+    let r = p.run(&[
+        "golden",
+        "check",
+        "pipelines/paper.yaml",
+        "--golden",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 1, "{}", r.describe());
+    assert_eq!(
+        failing(&r),
+        ["barrier-strain-110.vr_over_vp"],
+        "{}",
+        r.describe()
+    );
+    // the table says by how much: golden, now, difference, tolerance
+    let line = r
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("barrier-strain-110.vr_over_vp"))
+        .unwrap();
+    assert!(line.contains('%') && line.ends_with("FAIL"), "{line}");
+}
+
+#[test]
+fn deterministic_stage_hashes_are_the_same_on_one_thread() {
+    let p = Project::new("golden-threads");
+    p.write("pipelines/paper.yaml", PAPER);
+    let stages = ["fault-bonds", "printed-bonds", "crust"];
+    let mut args = vec!["run", "pipelines/paper.yaml", "--threads", "1", "--quiet"];
+    for s in &stages {
+        args.extend(["--only", s]);
+    }
+    p.ok(&args);
+    let mut checked = 0;
+    for (_, file) in golden_files(&golden_dir(), "paper").unwrap() {
+        for f in file.figures.iter().filter(|f| f.figure == "outputs_sha256") {
+            let manifest = p
+                .dir
+                .join(format!("results/paper/{}/manifest.json", f.stage));
+            let m: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(manifest).unwrap()).unwrap();
+            assert_eq!(
+                Value::Text(m["outputs_sha256"].as_str().unwrap().into()),
+                f.value,
+                "{}",
+                f.stage
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 5);
+}
+
+#[test]
+fn every_golden_figure_names_a_stage_of_the_pipeline_and_gives_a_reason() {
+    let files = golden_files(&golden_dir(), "paper").unwrap();
+    assert_eq!(files.len(), 2);
+    for (path, file) in files {
+        for f in &file.figures {
+            assert!(
+                PAPER.contains(&format!("\n  {}:\n", f.stage)),
+                "{}: no stage {}",
+                path.display(),
+                f.stage
+            );
+            assert!(
+                !f.reason.trim().is_empty(),
+                "{}: {}",
+                path.display(),
+                f.stage
+            );
+        }
+    }
+}

@@ -1,0 +1,33 @@
+//! The integration tests, in one binary (one link instead of one per file): each module is
+//! a capability, each test a statement of what would break if it broke. `support` makes
+//! temporary projects and runs the binary; `scenes` builds small physics scenes.
+
+mod scenes;
+mod support;
+
+mod bad_input;
+mod cli_output;
+mod contact_physics;
+mod crust_experiments;
+mod determinism;
+mod effects_equivalence;
+mod energy_ledger;
+mod fuzz_inputs;
+mod golden;
+mod guards_in_pipelines;
+mod integrators;
+mod invariants;
+mod kernel_golden;
+mod layers;
+mod pair_forces;
+mod pipeline_incremental;
+mod pipeline_robustness;
+mod pore_spring_physics;
+mod rerun_reasons;
+mod rupture_experiments;
+mod stability;
+mod state_continuation;
+mod supports;
+mod tables_in_polars;
+mod time_step;
+mod wave_speed;

@@ -1,0 +1,209 @@
+//! The rupture experiments of sections 6 and 7 as pipelines/paper.yaml runs them: what must
+//! hold of them (issue 4), checked on the one run of the real pipeline the tests share
+//! (`support::paper`).
+//! Exact figures are pinned by the golden files; these are the qualitative results and the
+//! pipeline's behaviour around them.
+
+use crate::support::{PAPER, Project, copy_dir, paper};
+use edem_pipe::tables::summary::{number, text};
+use edem_pipe::tables::{Table, read_parquet};
+
+fn table(p: &Project, stage: &str, name: &str) -> Table {
+    let path = p.dir.join(format!("results/paper/{stage}/{name}.parquet"));
+    let batch = read_parquet(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    Table::new(name, batch)
+}
+
+fn summary(stage: &str) -> Table {
+    table(paper(), stage, "summary")
+}
+
+/// Vr of a case, 0 when it arrested before a steady part inside its barrier.
+fn speed(stage: &str) -> f64 {
+    let s = summary(stage);
+    let v = number(&s, "rupture_velocity_m_per_s");
+    if v.is_finite() { v } else { 0.0 }
+}
+
+#[test]
+fn the_standard_case_crosses_the_whole_fault_at_a_steady_sub_p_speed() {
+    let s = summary("standard");
+    assert_eq!(text(&s, "reached_end"), "yes");
+    let vr = number(&s, "rupture_velocity_m_per_s");
+    assert!(number(&s, "rupture_velocity_relative_error") < 0.05);
+    assert!(number(&s, "fit_points") >= 100.0);
+    // the tool classifies the speed against the lattice's waves; here below P
+    assert_eq!(text(&s, "regime"), "between the shear- and P-wave speeds");
+    assert!(vr < number(&s, "lattice_p_compression_m_per_s"));
+    assert!(vr > number(&s, "lattice_s_compression_m_per_s"));
+    // cracks by tension, as the paper attributes its speed to (C = 5e9 N is above the demand)
+    assert!(number(&s, "tension_cracks") > 200.0);
+    assert_eq!(number(&s, "shear_cracks"), 0.0);
+}
+
+#[test]
+fn the_critical_beta_is_the_largest_stretch_at_rest_and_nothing_cracks_before_it() {
+    let s = summary("fault-critical");
+    let (ramp, demand) = (number(&s, "beta_cr"), number(&s, "beta_demand_at_rest"));
+    // the ramp lowers beta by (1.10 - 1)/1e4 per step: it meets the static demand to that
+    assert!((ramp - demand).abs() < 2e-5, "{ramp} vs {demand}");
+    assert_eq!(number(&s, "beta_handed_on"), ramp);
+    assert_eq!(number(&s, "cohesion_handed_on_n"), 5.0e9);
+    assert!(number(&s, "cohesion_demand_at_rest_n") < 5.0e9);
+    for stage in ["fault-press", "fault-preshear"] {
+        assert_eq!(number(&summary(stage), "cracks"), 0.0, "{stage}");
+    }
+}
+
+#[test]
+fn for_every_barrier_reading_vr_does_not_rise_with_the_barrier_factor() {
+    let standard = speed("standard");
+    for reading in ["barrier", "barrier-strain"] {
+        let v: Vec<f64> = ["110", "120", "130"]
+            .iter()
+            .map(|f| speed(&format!("{reading}-{f}")))
+            .collect();
+        assert!(v[0] < standard, "{reading}: {v:?} against {standard}");
+        assert!(v[0] >= v[1] && v[1] >= v[2], "{reading}: {v:?}");
+    }
+    // with tension cracks only, cohesion and friction angle cannot slow it
+    let angle = speed("barrier-angle-130");
+    assert!(
+        (angle - standard).abs() < 0.01 * standard,
+        "{angle} vs {standard}"
+    );
+}
+
+#[test]
+fn the_default_reading_slows_at_110_and_arrests_at_the_barrier_from_120() {
+    let s110 = summary("barrier-110");
+    assert!(speed("barrier-110") < speed("standard"));
+    assert!(number(&s110, "front_reach_m") > 900.0);
+    for stage in ["barrier-120", "barrier-130", "barrier-random"] {
+        let s = summary(stage);
+        assert_eq!(text(&s, "arrested"), "yes", "{stage}");
+        let x = number(&s, "arrest_x_m");
+        assert!((700.0..850.0).contains(&x), "{stage} arrested at {x} m");
+    }
+}
+
+#[test]
+fn every_crack_is_logged_with_its_cause_and_the_front_table_advances() {
+    let p = paper();
+    let cracks = table(p, "standard", "cracks");
+    let s = summary("standard");
+    assert_eq!(cracks.batch.num_rows() as f64, number(&s, "cracks"));
+    let front = table(p, "standard", "rupture_front");
+    let times = front
+        .batch
+        .column_by_name("time")
+        .unwrap()
+        .as_any()
+        .downcast_ref::<arrow_array::Float64Array>()
+        .unwrap()
+        .values()
+        .to_vec();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]));
+    assert!(front.batch.num_rows() > 250);
+}
+
+#[test]
+fn a_far_second_crack_does_not_start_a_rupture_and_a_near_one_does() {
+    let s = summary("second-crack");
+    assert_eq!(text(&s, "first_crack_alone_propagated"), "no");
+    let threshold = number(&s, "threshold_offset_elements");
+    assert!((1.0..100.0).contains(&threshold), "{threshold}");
+    assert_eq!(text(&s, "farther_offsets_do_not_propagate"), "yes");
+    let trials = table(paper(), "second-crack", "trials");
+    assert_eq!(trials.batch.num_rows(), 11);
+}
+
+#[test]
+fn isolated_cracks_stay_isolated_until_a_weakened_trigger_starts_the_rupture() {
+    for stage in ["crack-swarm", "crack-swarm-weakened"] {
+        assert_eq!(
+            text(&summary(stage), "pairs_stayed_isolated"),
+            "yes",
+            "{stage}"
+        );
+    }
+    let s = summary("crack-swarm-weakened");
+    assert!(number(&s, "cracks") > 100.0);
+    // reactions of watched support elements rise before the cracked zone reaches them and drop
+    assert!(number(&s, "watched_rise_then_drop") >= 2.0);
+}
+
+#[test]
+fn the_summary_table_lists_every_case_beside_the_paper() {
+    let md = std::fs::read_to_string(paper().dir.join("results/paper/summary.md")).unwrap();
+    for case in [
+        "standard (6.3.1)",
+        "110% barrier, beta as written",
+        "random barrier, strain to failure",
+        "compressive pore springs (7.2)",
+        "second crack (7.3.1)",
+    ] {
+        assert!(md.contains(case), "{case} missing from\n{md}");
+    }
+    assert!(md.contains("| 2.76 |"));
+    let cases = table(paper(), "report", "cases");
+    assert_eq!(cases.batch.num_rows(), 15);
+}
+
+#[test]
+fn editing_only_a_barrier_factor_reruns_only_that_barrier_and_the_report() {
+    let base = paper();
+    let p = Project::new("paper-edit");
+    copy_dir(&base.dir.join("pipelines"), &p.dir.join("pipelines"));
+    let edited = PAPER.replacen(
+        "barrier: {start: 750.0, factor: 1.2, scale: [cohesion, beta]}",
+        "barrier: {start: 750.0, factor: 1.25, scale: [cohesion, beta]}",
+        1,
+    );
+    assert_ne!(edited, PAPER);
+    p.write("pipelines/paper.yaml", &edited);
+    let r = p.ok(&["run", "pipelines/paper.yaml", "--only", "report"]);
+    let ran: Vec<&str> = r
+        .stdout
+        .lines()
+        .filter(|l| l.split_whitespace().nth(1) == Some("ran"))
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    assert_eq!(ran, ["barrier-120", "report"], "{}", r.describe());
+    assert!(
+        r.stdout.contains("barrier.factor 1.2 -> 1.25"),
+        "{}",
+        r.describe()
+    );
+}
+
+#[test]
+fn a_rupture_gives_the_same_bytes_on_one_and_two_threads() {
+    let base = paper();
+    let p = Project::new("paper-threads");
+    copy_dir(&base.dir.join("pipelines"), &p.dir.join("pipelines"));
+    p.write("pipelines/paper.yaml", PAPER);
+    let manifest = |p: &Project| {
+        let link = p
+            .dir
+            .join("results/paper/barrier-strain-random/manifest.json");
+        let m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(link).unwrap()).unwrap();
+        m["outputs_sha256"].as_str().unwrap().to_string()
+    };
+    let stage = "barrier-strain-random";
+    let args = [
+        "run",
+        "pipelines/paper.yaml",
+        "--only",
+        stage,
+        "--force",
+        stage,
+    ];
+    let r = p.ok(&[&args[..], &["--threads", "1"]].concat());
+    assert_eq!(r.status(stage), "ran");
+    let one = manifest(&p);
+    let r = p.ok(&[&args[..], &["--threads", "2"]].concat());
+    assert_eq!(r.status(stage), "ran");
+    assert_eq!(one, manifest(&p));
+}

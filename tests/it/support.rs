@@ -1,0 +1,190 @@
+//! A temporary project and the `edem-pipe` binary, for pipeline and CLI tests. On a failed
+//! expectation the helpers print the command, its output and the cache listing.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+static COUNTER: AtomicU32 = AtomicU32::new(0);
+
+pub struct Project {
+    pub dir: PathBuf,
+}
+
+pub struct Run {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+    pub command: String,
+}
+
+impl Run {
+    /// The status word of `stage` in the run table.
+    pub fn status(&self, stage: &str) -> String {
+        self.stdout
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(stage))
+            .and_then(|l| {
+                let words: Vec<&str> = l.split_whitespace().collect();
+                if words.get(1) == Some(&"would") {
+                    Some("would run".to_string())
+                } else {
+                    words.get(1).map(|s| s.to_string())
+                }
+            })
+            .unwrap_or_else(|| panic!("no line for stage '{stage}' in:\n{}", self.describe()))
+    }
+
+    pub fn describe(&self) -> String {
+        format!(
+            "$ {}\nexit {}\n--- stdout\n{}--- stderr\n{}",
+            self.command, self.code, self.stdout, self.stderr
+        )
+    }
+}
+
+impl Project {
+    pub fn new(name: &str) -> Project {
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("edem-test-{name}-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("pipelines")).unwrap();
+        Project { dir }
+    }
+
+    pub fn write(&self, relative: &str, text: &str) -> PathBuf {
+        let path = self.dir.join(relative);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    pub fn command(&self, args: &[&str]) -> Command {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_edem-pipe"));
+        c.args(args)
+            .current_dir(&self.dir)
+            .env_remove("EDEM_PIPE_CACHE");
+        c
+    }
+
+    pub fn run(&self, args: &[&str]) -> Run {
+        let out: Output = self.command(args).output().expect("the binary runs");
+        Run {
+            code: out.status.code().unwrap_or(-1),
+            stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+            stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+            command: format!("edem-pipe {}", args.join(" ")),
+        }
+    }
+
+    /// Runs and expects exit code 0.
+    pub fn ok(&self, args: &[&str]) -> Run {
+        let r = self.run(args);
+        assert_eq!(r.code, 0, "{}\n{}", r.describe(), self.listing());
+        r
+    }
+
+    pub fn cache(&self) -> PathBuf {
+        self.dir.join("pipelines/.edem-pipe")
+    }
+
+    /// Every object key in the cache.
+    pub fn objects(&self) -> Vec<String> {
+        let mut keys = Vec::new();
+        let root = self.cache().join("objects");
+        if let Ok(prefixes) = std::fs::read_dir(root) {
+            for p in prefixes.flatten() {
+                for o in std::fs::read_dir(p.path()).unwrap().flatten() {
+                    keys.push(o.file_name().to_string_lossy().into_owned());
+                }
+            }
+        }
+        keys.sort();
+        keys
+    }
+
+    pub fn temps(&self) -> Vec<PathBuf> {
+        std::fs::read_dir(self.cache().join("tmp"))
+            .map(|d| d.flatten().map(|e| e.path()).collect())
+            .unwrap_or_default()
+    }
+
+    pub fn listing(&self) -> String {
+        fn walk(p: &Path, out: &mut String) {
+            if let Ok(d) = std::fs::read_dir(p) {
+                for e in d.flatten() {
+                    out.push_str(&format!("{}\n", e.path().display()));
+                    walk(&e.path(), out);
+                }
+            }
+        }
+        let mut s = String::from("--- files\n");
+        walk(&self.dir, &mut s);
+        s
+    }
+}
+
+impl Drop for Project {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
+/// Copies a directory tree (a project's cache, for tests that start from another's run).
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else if e.file_type().unwrap().is_file() {
+            std::fs::copy(e.path(), &target).unwrap();
+        }
+    }
+}
+
+/// pipelines/paper.yaml as committed.
+pub const PAPER: &str = include_str!("../../pipelines/paper.yaml");
+
+/// One project with the whole paper pipeline run once, shared by every test that reads its
+/// results (the golden check, the rupture and the crust experiments): in one test binary the
+/// paper's three minutes of simulation are spent once. Its two branches run side by side
+/// (`--jobs 2`).
+pub fn paper() -> &'static Project {
+    static RUN: std::sync::OnceLock<Project> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| {
+        let p = Project::new("paper");
+        p.write("pipelines/paper.yaml", PAPER);
+        p.ok(&["run", "pipelines/paper.yaml", "--jobs", "2", "--quiet"]);
+        p
+    })
+}
+
+/// The three-stage pipeline of the incremental tests.
+pub const DEMO: &str = "\
+pipeline: demo
+seed: 7
+materials:
+  rock:
+    preset: paper-table-6-1
+stages:
+  fault:
+    kind: lattice
+    material: rock
+    rows: 5
+    columns: 40
+    radius: 2.5
+  crust:
+    kind: packing
+    material: rock
+    count: 300
+    width: 100
+    height: 50
+  bonds:
+    kind: bond
+    needs: [fault]
+    alpha: 1.1
+";
