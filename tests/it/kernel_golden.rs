@@ -4,7 +4,7 @@
 //! file is checked on one thread, on two, and after a save and reload through the Parquet state
 //! tables half-way; a guard fails if a file has no scene here or a scene no file.
 //!
-//! To rewrite the files on purpose: `EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test
+//! To rewrite the files on purpose: `EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test it
 //! kernel_golden`, then review the diff.
 
 use std::path::{Path, PathBuf};
@@ -318,7 +318,7 @@ fn path(name: &str) -> PathBuf {
 fn write(name: &str, values: &[[f64; 9]], cracked: usize) {
     let s = scene(name);
     let mut text = format!(
-        "# Kernel reference: {}\n# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test kernel_golden.\n\
+        "# Kernel reference: {}\n# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test it kernel_golden.\n\
          scene: {name}\nsteps: {}\ndt: {:e}\nepsilon: {:e}\ncracked_pore_springs: {cracked}\n\
          columns: [x, z, phi, vx, vz, omega, fx, fz, m]\nelements:\n",
         s.question, s.steps, s.config.dt, s.epsilon

@@ -108,33 +108,7 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
             );
         }
     }
-    let name = match root.get("pipeline") {
-        Some(Value::String(s)) if is_identifier(s) => s.clone(),
-        Some(_) => {
-            return Err(InputError::at(
-                file,
-                at(&["pipeline"]),
-                "the pipeline name must be letters, digits, '-' or '_'",
-            )
-            .on_field("pipeline"));
-        }
-        None => {
-            return Err(
-                InputError::at(file, (1, 1), "missing 'pipeline: NAME'").on_field("pipeline")
-            );
-        }
-    };
-    let seed = match root.get("seed") {
-        Some(v) => v.as_u64().ok_or_else(|| {
-            InputError::at(
-                file,
-                at(&["seed"]),
-                "the seed must be a whole number from 0 to 2^64-1",
-            )
-            .on_field("seed")
-        })?,
-        None => return Err(InputError::at(file, (1, 1), "missing 'seed: N'").on_field("seed")),
-    };
+    let (name, seed) = name_and_seed(file, text, &root)?;
     let resolver = Resolver {
         defaults: parse_defaults(file, text, root.get("defaults"))?,
         materials: parse_materials(file, text, root.get("materials"))?,
@@ -176,6 +150,43 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
     })
 }
 
+/// The pipeline's `pipeline:` name and `seed:`.
+fn name_and_seed(
+    file: &str,
+    text: &str,
+    root: &serde_yaml::Mapping,
+) -> Result<(String, u64), InputError> {
+    let at = |path: &[&str]| key_position(text, path).unwrap_or((0, 0));
+    let name = match root.get("pipeline") {
+        Some(Value::String(s)) if is_identifier(s) => s.clone(),
+        Some(_) => {
+            return Err(InputError::at(
+                file,
+                at(&["pipeline"]),
+                "the pipeline name must be letters, digits, '-' or '_'",
+            )
+            .on_field("pipeline"));
+        }
+        None => {
+            return Err(
+                InputError::at(file, (1, 1), "missing 'pipeline: NAME'").on_field("pipeline")
+            );
+        }
+    };
+    let seed = match root.get("seed") {
+        Some(v) => v.as_u64().ok_or_else(|| {
+            InputError::at(
+                file,
+                at(&["seed"]),
+                "the seed must be a whole number from 0 to 2^64-1",
+            )
+            .on_field("seed")
+        })?,
+        None => return Err(InputError::at(file, (1, 1), "missing 'seed: N'").on_field("seed")),
+    };
+    Ok((name, seed))
+}
+
 /// The pipeline's `defaults:`: the integration group, checked.
 fn parse_defaults(
     file: &str,
@@ -210,36 +221,11 @@ fn parse_defaults(
     Ok(defaults)
 }
 
-fn parse_stage(
-    file: &str,
-    text: &str,
-    stage_name: &str,
-    body: &Value,
-    materials: Option<&serde_yaml::Mapping>,
-    resolver: &Resolver,
-) -> Result<Stage, InputError> {
-    let position = key_position(text, &["stages", stage_name]).unwrap_or((0, 0));
-    let err = |path: &[&str], message: String, field: &str| {
-        let mut full = vec!["stages", stage_name];
-        full.extend_from_slice(path);
-        InputError::at(file, key_position(text, &full).unwrap_or((0, 0)), message)
-            .in_stage(stage_name)
-            .on_field(field)
-    };
-    if !is_identifier(stage_name) {
-        return Err(err(
-            &[],
-            "a stage name must be letters, digits, '-' or '_'".into(),
-            "",
-        ));
-    }
-    let Value::Mapping(body) = body else {
-        return Err(err(
-            &[],
-            "a stage is a mapping with 'kind' and its parameters".into(),
-            "",
-        ));
-    };
+/// A stage's `kind` and `needs`; `err` makes an error about a field of the stage.
+fn kind_and_needs(
+    body: &serde_yaml::Mapping,
+    err: &dyn Fn(&[&str], String, &str) -> InputError,
+) -> Result<(&'static StageKind, Vec<String>), InputError> {
     let kind_name = match body.get("kind") {
         Some(Value::String(k)) => k.clone(),
         Some(_) => return Err(err(&["kind"], "'kind' must be a name".into(), "kind")),
@@ -273,6 +259,40 @@ fn parse_stage(
             ));
         }
     };
+    Ok((kind, needs))
+}
+
+fn parse_stage(
+    file: &str,
+    text: &str,
+    stage_name: &str,
+    body: &Value,
+    materials: Option<&serde_yaml::Mapping>,
+    resolver: &Resolver,
+) -> Result<Stage, InputError> {
+    let position = key_position(text, &["stages", stage_name]).unwrap_or((0, 0));
+    let err = |path: &[&str], message: String, field: &str| {
+        let mut full = vec!["stages", stage_name];
+        full.extend_from_slice(path);
+        InputError::at(file, key_position(text, &full).unwrap_or((0, 0)), message)
+            .in_stage(stage_name)
+            .on_field(field)
+    };
+    if !is_identifier(stage_name) {
+        return Err(err(
+            &[],
+            "a stage name must be letters, digits, '-' or '_'".into(),
+            "",
+        ));
+    }
+    let Value::Mapping(body) = body else {
+        return Err(err(
+            &[],
+            "a stage is a mapping with 'kind' and its parameters".into(),
+            "",
+        ));
+    };
+    let (kind, needs) = kind_and_needs(body, &err)?;
     let mut params = body.clone();
     params.remove("kind");
     params.remove("needs");

@@ -190,6 +190,22 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let beta_start = scene.sim.materials()[0].critical_strain;
     let t0 = scene.sim.time;
     let log = lower_beta(&mut scene, p, &base_group, &watched, input)?;
+    let mut f = Figures::new();
+    fracture_figures(&mut f, &log, beta_start, t0);
+    scene.numerics(&mut f);
+    Ok(StageOutput::new(
+        vec![
+            cracks_table(&log.cracks),
+            log.forces.to_table(),
+            histories_table(&log.forces.time, &log.histories),
+        ],
+        f,
+    ))
+}
+
+/// The cracks, the base's shear before and after them and how rough it is early and late,
+/// and how far each watched history is from a ramp; times from `t0`.
+fn fracture_figures(f: &mut Figures, log: &FractureLog, beta_start: f64, t0: f64) {
     let cracks = &log.cracks;
     let times = &log.forces.time;
     let fx = &log.forces.fx[0];
@@ -209,8 +225,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         .map(|(_, f)| *f)
         .collect();
     let third = after.len() / 3;
-    let mut f = Figures::new();
-    crack_figures(&mut f, cracks, "pore springs that cracked while beta fell");
+    crack_figures(f, cracks, "pore springs that cracked while beta fell");
     f.number(
         "beta_start",
         beta_start,
@@ -258,13 +273,4 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             "how close a watched element's displacement history is to a ramp (R^2 of a line fit)",
         );
     }
-    scene.numerics(&mut f);
-    Ok(StageOutput::new(
-        vec![
-            cracks_table(cracks),
-            log.forces.to_table(),
-            histories_table(times, &log.histories),
-        ],
-        f,
-    ))
 }

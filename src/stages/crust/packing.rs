@@ -14,13 +14,12 @@
 
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
-use rand_distr::{Distribution, LogNormal};
 use serde::{Deserialize, Serialize};
 
-use crate::kernel::{ElementSet, Material, Motion};
+use super::placement::{frame, log_normal_radii, place, walls};
+use crate::kernel::{ElementSet, Motion};
 use crate::stages::params::{MaterialParam, StageParams, count, parse, positive};
-use crate::stages::shared::random::uniform;
-use crate::stages::{ParamError, ProgressFn, StageError, StageInput, StageKind, StageOutput};
+use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::elements;
 use crate::tables::materials::divisions_table;
 use crate::tables::summary::Figures;
@@ -183,152 +182,6 @@ pub const KIND: StageKind = StageKind {
     parse: parse::<PackingParams>,
     run,
 };
-
-/// Radii from the log-normal distribution of eq. 4.2.1 with mean `mu` and sd `sigma`
-/// (lambda = ln mu - zeta^2/2, zeta^2 = ln(1 + sigma^2/mu^2)), redrawn outside [lo, hi].
-pub fn log_normal_radii(
-    rng: &mut ChaCha8Rng,
-    n: usize,
-    mu: f64,
-    sigma: f64,
-    lo: f64,
-    hi: f64,
-) -> Vec<f64> {
-    let zeta2 = (1.0 + sigma * sigma / (mu * mu)).ln(); // (4.2.1b)
-    let lambda = mu.ln() - 0.5 * zeta2; // (4.2.1a)
-    let dist = LogNormal::new(lambda, zeta2.sqrt()).expect("finite, positive parameters");
-    let mut radii = Vec::with_capacity(n);
-    while radii.len() < n {
-        let r: f64 = dist.sample(rng);
-        if (lo..=hi).contains(&r) {
-            radii.push(r);
-        }
-    }
-    radii
-}
-
-/// Places discs of `radii`, largest first, at seeded uniform positions in a `w` x `h` box
-/// where they overlap none placed before; returns (x, z, r) in placement order.
-fn place(
-    rng: &mut ChaCha8Rng,
-    radii: &[f64],
-    (w, h): (f64, f64),
-    loose_fraction: f64,
-    progress: ProgressFn,
-) -> Result<Vec<(f64, f64, f64)>, StageError> {
-    // Largest first; the order of the drawn radii is kept for equal sizes (stable sort).
-    let mut order: Vec<usize> = (0..radii.len()).collect();
-    order.sort_by(|&a, &b| radii[b].total_cmp(&radii[a]));
-    let r_max = radii.iter().cloned().fold(0.0, f64::max);
-    let cell = 2.0 * r_max;
-    let columns = ((w / cell).ceil() as usize).max(1);
-    let rows = ((h / cell).ceil() as usize).max(1);
-    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); columns * rows];
-    let mut placed: Vec<(f64, f64, f64)> = Vec::with_capacity(radii.len());
-    const ATTEMPTS: usize = 20_000;
-    let total = order.len() as u64;
-    for (n, &k) in order.iter().enumerate() {
-        if n % 8192 == 0 {
-            progress(n as u64, total);
-        }
-        let r = radii[k];
-        let mut done = false;
-        for _ in 0..ATTEMPTS {
-            let x = r + uniform(rng) * (w - 2.0 * r);
-            let z = r + uniform(rng) * (h - 2.0 * r);
-            let (cx, cz) = (
-                ((x / cell) as usize).min(columns - 1),
-                ((z / cell) as usize).min(rows - 1),
-            );
-            let free = (cx.saturating_sub(1)..=(cx + 1).min(columns - 1)).all(|gx| {
-                (cz.saturating_sub(1)..=(cz + 1).min(rows - 1)).all(|gz| {
-                    grid[gz * columns + gx].iter().all(|&o| {
-                        let (ox, oz, or) = placed[o];
-                        (ox - x).powi(2) + (oz - z).powi(2) >= (or + r).powi(2)
-                    })
-                })
-            });
-            if free {
-                grid[cz * columns + cx].push(placed.len());
-                placed.push((x, z, r));
-                done = true;
-                break;
-            }
-        }
-        if !done {
-            return Err(StageError::new(format!(
-                "could not place disc {} of {} (radius {r:.3} m) without overlap in {ATTEMPTS} tries; \
-                 lower loose_fraction (now {loose_fraction})",
-                n + 1,
-                radii.len(),
-            )));
-        }
-    }
-    progress(total, total);
-    Ok(placed)
-}
-
-/// Walls: touching discs along the four sides, just outside the placement box, enlarged with
-/// it: the compression shrinks the ring about its centre to wall_radius, touching, around
-/// width x height (240 walls for the paper's box). Returns how many.
-fn walls(
-    e: &mut ElementSet,
-    groups: &mut Vec<&'static str>,
-    material: &Material,
-    rw: f64,
-    (w, h): (f64, f64),
-) -> usize {
-    let (nx, nz) = (
-        (w / (2.0 * rw)).round() as usize + 1,
-        (h / (2.0 * rw)).round() as usize + 1,
-    );
-    let before = e.len();
-    let step_x = (w + 2.0 * rw) / nx as f64;
-    let step_z = (h + 2.0 * rw) / nz as f64;
-    for i in 0..=nx {
-        let x = -rw + i as f64 * step_x;
-        for (z, side) in [(-rw, "wall_bottom"), (h + rw, "wall_top")] {
-            e.push(x, z, rw, 0, material, Motion::FIXED);
-            groups.push(side);
-        }
-    }
-    for j in 1..nz {
-        let z = -rw + j as f64 * step_z;
-        for (x, side) in [(-rw, "wall_left"), (w + rw, "wall_right")] {
-            e.push(x, z, rw, 0, material, Motion::FIXED);
-            groups.push(side);
-        }
-    }
-    e.len() - before
-}
-
-/// Frame: `count` elements of radius `r` evenly along a rectangle two wall diameters (of
-/// radius `rw`) outside the walls.
-fn frame(
-    e: &mut ElementSet,
-    groups: &mut Vec<&'static str>,
-    material: &Material,
-    (r, rw, count): (f64, f64, usize),
-    (w, h): (f64, f64),
-) {
-    let (x0, z0) = (-5.0 * rw, -5.0 * rw);
-    let (fw, fh) = (w + 10.0 * rw, h + 10.0 * rw);
-    let perimeter = 2.0 * (fw + fh);
-    for f in 0..count {
-        let s = perimeter * f as f64 / count as f64;
-        let (x, z) = if s < fw {
-            (x0 + s, z0)
-        } else if s < fw + fh {
-            (x0 + fw, z0 + s - fw)
-        } else if s < 2.0 * fw + fh {
-            (x0 + fw - (s - fw - fh), z0 + fh)
-        } else {
-            (x0, z0 + fh - (s - 2.0 * fw - fh))
-        };
-        e.push(x, z, r, 0, material, Motion::FIXED);
-        groups.push("frame");
-    }
-}
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: &PackingParams = input.params()?;

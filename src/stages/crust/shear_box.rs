@@ -268,7 +268,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     ))
 }
 
-/// Cracks, force drops, the ring's area, the crack cloud's axis and the crack events.
+/// Cracks, force drops and the ring's area.
 fn shear_figures(f: &mut Figures, p: &ShearBoxParams, log: &ShearLog, times: &[f64]) {
     let cracks = &log.cracks;
     let fx: Vec<f64> = log.forces.fx[0].iter().map(|v| v.abs()).collect();
@@ -283,11 +283,6 @@ fn shear_figures(f: &mut Figures, p: &ShearBoxParams, log: &ShearLog, times: &[f
         .expect("the area series has its first row");
     let a0 = area[0];
     let a_end = *area.last().expect("rows");
-    let crack_points: Vec<(f64, f64)> = cracks.iter().map(|c| (c.x, c.z)).collect();
-    let (angle, elongation) = principal_axis(&crack_points);
-    let sizes = events(times, p.event_window);
-    let (exponent, exponent_error) = power_law_exponent(&sizes);
-    let diagonal = (200.0f64 / 400.0).atan().to_degrees();
     crack_figures(f, cracks, "pore springs that cracked while it sheared");
     f.count(
         "force_drops",
@@ -327,6 +322,16 @@ fn shear_figures(f: &mut Figures, p: &ShearBoxParams, log: &ShearLog, times: &[f
         a_min < a0 && a_end > a_min,
         "whether the area first fell, then rose (Figure 4.3.4)",
     );
+    crack_cloud_figures(f, p, &log.cracks, times);
+}
+
+/// The crack cloud's principal axis against the box's diagonal, and the bursts of cracks.
+fn crack_cloud_figures(f: &mut Figures, p: &ShearBoxParams, cracks: &[BreakEvent], times: &[f64]) {
+    let crack_points: Vec<(f64, f64)> = cracks.iter().map(|c| (c.x, c.z)).collect();
+    let (angle, elongation) = principal_axis(&crack_points);
+    let sizes = events(times, p.event_window);
+    let (exponent, exponent_error) = power_law_exponent(&sizes);
+    let diagonal = (200.0f64 / 400.0).atan().to_degrees();
     f.number(
         "crack_axis_deg",
         angle,

@@ -174,20 +174,6 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let log = run_cracking(&mut scene, &p.limits, &names_ref, &groups, &|d, t| {
         (input.progress)(p.pairs.len() as u64 * t + d, (p.pairs.len() as u64 + 1) * t)
     })?;
-    let (lo, hi) = (
-        p.trigger[0].min(p.trigger[1]),
-        p.trigger[0].max(p.trigger[1]),
-    );
-    let left = log.cracks.iter().map(|c| c.x).fold(lo, f64::min);
-    let right = log.cracks.iter().map(|c| c.x).fold(hi, f64::max);
-    let beyond = |x: f64| x < lo - 1.5 * spacing || x > hi + 1.5 * spacing;
-    let start_delay = log
-        .cracks
-        .iter()
-        .find(|c| beyond(c.x))
-        .map(|c| c.time - t0)
-        .unwrap_or(f64::NAN);
-    let bilateral = lo - left >= 10.0 * spacing && right - hi >= 10.0 * spacing;
     let mut f = Figures::new();
     f.count(
         "pairs",
@@ -206,8 +192,40 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         "whether every pair stayed isolated (at most 4 cracks each)",
     )
     .key("isolated: {}");
+    spread_figures(&mut f, p, &log, t0, spacing);
+    let (per_watched, rises_and_drops) = watched_figures(&scene, &log, &names, &watched, spacing);
+    f.count(
+        "watched_rise_then_drop",
+        rises_and_drops,
+        "watched support elements whose FX rose before the zone reached them, then dropped",
+    );
+    f.extend(per_watched);
+    scene.numerics(&mut f);
+    Ok(StageOutput::new(
+        vec![cracks_table(&log.cracks), log.forces.to_table()],
+        f,
+    ))
+}
+
+/// How the cracked zone spread after the trigger: its cracks, its extent both ways, whether
+/// bilaterally, and the delay before it started.
+fn spread_figures(f: &mut Figures, p: &CrackSwarmParams, log: &RunLog, t0: f64, spacing: f64) {
+    let (lo, hi) = (
+        p.trigger[0].min(p.trigger[1]),
+        p.trigger[0].max(p.trigger[1]),
+    );
+    let left = log.cracks.iter().map(|c| c.x).fold(lo, f64::min);
+    let right = log.cracks.iter().map(|c| c.x).fold(hi, f64::max);
+    let beyond = |x: f64| x < lo - 1.5 * spacing || x > hi + 1.5 * spacing;
+    let start_delay = log
+        .cracks
+        .iter()
+        .find(|c| beyond(c.x))
+        .map(|c| c.time - t0)
+        .unwrap_or(f64::NAN);
+    let bilateral = lo - left >= 10.0 * spacing && right - hi >= 10.0 * spacing;
     crack_figures(
-        &mut f,
+        f,
         &log.cracks,
         "pore springs that cracked after the trigger",
     );
@@ -232,18 +250,6 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         "s",
         "from the trigger to the first crack beyond the trigger sites",
     );
-    let (per_watched, rises_and_drops) = watched_figures(&scene, &log, &names, &watched, spacing);
-    f.count(
-        "watched_rise_then_drop",
-        rises_and_drops,
-        "watched support elements whose FX rose before the zone reached them, then dropped",
-    );
-    f.extend(per_watched);
-    scene.numerics(&mut f);
-    Ok(StageOutput::new(
-        vec![cracks_table(&log.cracks), log.forces.to_table()],
-        f,
-    ))
 }
 
 /// Each watched support element: its FX at the trigger, its peak |FX| before the cracked zone

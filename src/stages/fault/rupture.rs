@@ -81,6 +81,59 @@ pub const KIND: StageKind = StageKind {
     run,
 };
 
+/// A fault model's extent along x, its element spacing (the mean rest length) and the mean
+/// mass of its inner elements.
+struct Fault {
+    x_min: f64,
+    x_max: f64,
+    spacing: f64,
+    mass: f64,
+}
+
+fn fault(scene: &Scene) -> Fault {
+    let e = &scene.sim.elements;
+    let (x_min, x_max) =
+        e.x.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+    let inner: Vec<usize> = (0..e.len())
+        .filter(|&i| !e.motion[i].is_support())
+        .collect();
+    Fault {
+        x_min,
+        x_max,
+        spacing: scene.spacing(),
+        mass: inner.iter().map(|&i| e.mass[i]).sum::<f64>() / inner.len().max(1) as f64,
+    }
+}
+
+/// The bottom row's FX before and after, and its drop: the rupture's stress drop.
+fn base_figures(f: &mut Figures, base: &[f64]) {
+    let (fx_before, fx_after) = (
+        base.first().copied().unwrap_or(0.0),
+        base.last().copied().unwrap_or(0.0),
+    );
+    f.number(
+        "base_fx_before_n",
+        fx_before,
+        "N",
+        "FX of the bottom row when it started",
+    );
+    f.number(
+        "base_fx_after_n",
+        fx_after,
+        "N",
+        "FX of the bottom row when it stopped",
+    );
+    f.number(
+        "base_stress_drop_n",
+        fx_before - fx_after,
+        "N",
+        "the drop of the bottom row's FX: the stress drop of the rupture",
+    );
+}
+
 /// The bottom row as a whole and one support element every `spacing` metres along it (named
 /// `bottom_x0150`, ...): the groups whose reactions a rupture logs.
 fn watched(scene: &Scene, spacing: f64, x_min: f64, x_max: f64) -> (Vec<String>, Vec<Vec<u32>>) {
@@ -103,17 +156,12 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let (integration, p) = input.dynamic::<RuptureParams>()?;
     let mut scene = Scene::load(input, integration, "rupture")?;
     let material = scene.sim.materials()[0];
-    let e = &scene.sim.elements;
-    let (x_min, x_max) =
-        e.x.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
-    let spacing = scene.spacing();
-    let inner: Vec<usize> = (0..e.len())
-        .filter(|&i| !e.motion[i].is_support())
-        .collect();
-    let mass = inner.iter().map(|&i| e.mass[i]).sum::<f64>() / inner.len().max(1) as f64;
+    let Fault {
+        x_min,
+        x_max,
+        spacing,
+        mass,
+    } = fault(&scene);
     let mut in_barrier = 0;
     if let Some(b) = &p.barrier {
         let x = scene.sim.elements.x.clone();
@@ -171,29 +219,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     }
     front_speed_figures(&mut f, &front, p.barrier.is_some(), &material, &waves);
     outcome_figures(&mut f, &front, origin);
-    let base = &log.forces.fx[0];
-    let (fx_before, fx_after) = (
-        base.first().copied().unwrap_or(0.0),
-        base.last().copied().unwrap_or(0.0),
-    );
-    f.number(
-        "base_fx_before_n",
-        fx_before,
-        "N",
-        "FX of the bottom row when it started",
-    );
-    f.number(
-        "base_fx_after_n",
-        fx_after,
-        "N",
-        "FX of the bottom row when it stopped",
-    );
-    f.number(
-        "base_stress_drop_n",
-        fx_before - fx_after,
-        "N",
-        "the drop of the bottom row's FX: the stress drop of the rupture",
-    );
+    base_figures(&mut f, &log.forces.fx[0]);
     f.number(
         "run_time_s",
         scene.sim.time - t0,
@@ -284,6 +310,12 @@ fn front_speed_figures(
         regime(vr, waves.s_compression, waves.p_compression),
         "sub-Rayleigh, intersonic or supersonic against the lattice's wave speeds",
     );
+    wave_figures(f, material, waves);
+}
+
+/// The wave speeds a rupture velocity is compared with: the nominal Vp and the lattice's.
+fn wave_figures(f: &mut Figures, material: &crate::kernel::Material, waves: &LatticeWaves) {
+    let vp = material.p_wave_speed();
     f.number(
         "nominal_vp_m_per_s",
         vp,

@@ -16,9 +16,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::demand::fracture_demand;
+use super::demand::{Demand, fracture_demand};
 use super::scene::Scene;
-use crate::kernel::BreakEvent;
+use crate::kernel::{BreakEvent, Material};
 use crate::stages::params::{Integration, StageParams, parse_dynamic, positive};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::events::cracks_table;
@@ -221,9 +221,43 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         .set_material(division, m)
         .map_err(|e| StageError::new(format!("critical: {e}")))?;
     let mut f = Figures::new();
+    let found = Found {
+        beta_cr,
+        cohesion_cr,
+        balance: beta_balance.abs().max(cohesion_balance.abs()),
+        beta_first: beta_first.first().copied(),
+        cohesion_first: cohesion_first.first().copied(),
+    };
+    critical_figures(&mut f, p, &found, &demand, &m);
+    let mut events = beta_first;
+    events.extend(cohesion_first);
+    let mut tables = scene.tables();
+    tables.push(cracks_table(&events));
+    Ok(StageOutput::new(tables, f))
+}
+
+/// What the two ramps found.
+struct Found {
+    beta_cr: f64,
+    cohesion_cr: f64,
+    /// The larger |relative energy balance error| of the two ramps.
+    balance: f64,
+    beta_first: Option<BreakEvent>,
+    cohesion_first: Option<BreakEvent>,
+}
+
+/// The critical values, the demand they must meet, where the ramps' first cracks were and
+/// what is handed on.
+fn critical_figures(
+    f: &mut Figures,
+    p: &CriticalParams,
+    found: &Found,
+    demand: &Demand,
+    m: &Material,
+) {
     f.number(
         "beta_cr",
-        beta_cr,
+        found.beta_cr,
         "1",
         "critical beta: the lowest beta of the ramp at which nothing had cracked (5.2, 6.2)",
     )
@@ -231,7 +265,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     .digits(6);
     f.number(
         "cohesion_cr_n",
-        cohesion_cr,
+        found.cohesion_cr,
         "N",
         "critical C: the lowest C of the ramp at which nothing had cracked (5.2, 6.2)",
     )
@@ -248,8 +282,8 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         "N",
         "the largest shear excess over friction at rest: what C_cr must meet",
     );
-    first_crack_figures(&mut f, "beta", beta_first.first());
-    first_crack_figures(&mut f, "cohesion", cohesion_first.first());
+    first_crack_figures(f, "beta", found.beta_first.as_ref());
+    first_crack_figures(f, "cohesion", found.cohesion_first.as_ref());
     f.number(
         "margin",
         p.margin,
@@ -278,15 +312,10 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     );
     f.number(
         "energy_balance_error_relative",
-        beta_balance.abs().max(cohesion_balance.abs()),
+        found.balance,
         "1",
         "the larger |relative energy balance error| of the two ramps at their first crack",
     );
-    let mut events = beta_first;
-    events.extend(cohesion_first);
-    let mut tables = scene.tables();
-    tables.push(cracks_table(&events));
-    Ok(StageOutput::new(tables, f))
 }
 
 /// Where and why the first crack of a ramp broke (NaN and `not lowered` without a ramp).

@@ -11,10 +11,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::demand::fracture_demand;
-use super::rest::{RestParams, damp_to_rest};
+use super::demand::{Demand, fracture_demand};
+use super::rest::{RestDecay, RestParams, damp_to_rest};
 use super::scene::Scene;
-use crate::kernel::Motion;
+use super::support_motion::Drive;
 use crate::stages::params::{StageParams, parse_dynamic, positive};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::events::ForceSeries;
@@ -157,113 +157,6 @@ fn run_preshear(input: &StageInput) -> Result<StageOutput, StageError> {
     drive(input, true, "preshear")
 }
 
-fn mean_z(scene: &Scene, members: &[u32]) -> f64 {
-    members
-        .iter()
-        .map(|&m| scene.sim.elements.z[m as usize])
-        .sum::<f64>()
-        / members.len().max(1) as f64
-}
-
-/// The prescribed motion of the supports while the driven group moves.
-struct Drive<'a> {
-    p: &'a DriveParams,
-    horizontal: bool,
-    driven: Vec<u32>,
-    opposite: Vec<u32>,
-    ends: Vec<u32>,
-    supports: Vec<u32>,
-    x0: Vec<f64>,
-    x_mid: f64,
-    z_driven: f64,
-    z_opposite: f64,
-    lateral_rate: f64,
-}
-
-impl<'a> Drive<'a> {
-    fn new(scene: &Scene, p: &'a DriveParams, horizontal: bool, duration: f64) -> Drive<'a> {
-        let driven = scene.group(&p.driven);
-        let opposite = scene.group(&p.opposite);
-        let ends: Vec<u32> = p.ends.iter().flat_map(|g| scene.group(g)).collect();
-        let (z_driven, z_opposite) = (mean_z(scene, &driven), mean_z(scene, &opposite));
-        // a uniform horizontal shortening of every support element about the model's middle
-        let supports: Vec<u32> = (0..scene.sim.elements.len() as u32)
-            .filter(|&m| scene.sim.elements.motion[m as usize].is_support())
-            .collect();
-        let x0: Vec<f64> = scene.sim.elements.x.clone();
-        let x_mid = {
-            let (lo, hi) = x0
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                });
-            0.5 * (lo + hi)
-        };
-        Drive {
-            p,
-            horizontal,
-            driven,
-            opposite,
-            ends,
-            supports,
-            x0,
-            x_mid,
-            z_driven,
-            z_opposite,
-            lateral_rate: p.lateral_strain / duration,
-        }
-    }
-
-    fn along(&self, v: f64) -> (f64, f64) {
-        if self.horizontal { (v, 0.0) } else { (0.0, v) }
-    }
-
-    /// Sets the supports' motion for the driven group moving at `v` (0: at rest).
-    fn set(&self, scene: &mut Scene, v: f64) {
-        let on = if v == 0.0 { 0.0 } else { 1.0 };
-        let lateral = |m: usize| -on * self.lateral_rate * (self.x0[m] - self.x_mid);
-        let motion = &mut scene.sim.elements.motion;
-        for &m in &self.supports {
-            let m = m as usize;
-            if let Motion::Prescribed { .. } = motion[m] {
-                motion[m] = Motion::Prescribed {
-                    vx: lateral(m),
-                    vz: 0.0,
-                };
-            }
-        }
-        for &m in &self.driven {
-            let (vx, vz) = self.along(v);
-            let m = m as usize;
-            motion[m] = Motion::Prescribed {
-                vx: vx + lateral(m),
-                vz,
-            };
-        }
-        for &m in &self.ends {
-            let m = m as usize;
-            match self.p.end_columns {
-                EndColumns::Fixed => {}
-                EndColumns::Follow => {
-                    let share = if self.opposite.is_empty() || self.z_opposite == self.z_driven {
-                        1.0
-                    } else {
-                        ((self.z_opposite - scene.sim.elements.z[m])
-                            / (self.z_opposite - self.z_driven))
-                            .clamp(0.0, 1.0)
-                    };
-                    let (vx, vz) = self.along(v * share);
-                    scene.sim.elements.motion[m] = Motion::Prescribed {
-                        vx: vx + lateral(m),
-                        vz,
-                    };
-                }
-                EndColumns::Free => scene.sim.elements.motion[m] = Motion::Free,
-            }
-        }
-    }
-}
-
 /// Sets the drive's beta and C (if given) into every division.
 fn hold_strength(scene: &mut Scene, p: &DriveParams, stage: &str) -> Result<(), StageError> {
     for d in 0..scene.sim.materials().len() {
@@ -327,9 +220,29 @@ fn drive(
              beta and C high enough that none does (5.2): raise them in the material"
         )));
     }
-    let demand = fracture_demand(&scene.sim);
-    let (fx, fz) = scene.sim.reaction(&drive.driven);
     let mut f = Figures::new();
+    let drove = Drove {
+        speed,
+        duration: steps as f64 * dt,
+        reaction: scene.sim.reaction(&drive.driven),
+    };
+    drive_figures(&mut f, p, &drove, &decay, &fracture_demand(&scene.sim));
+    scene.numerics(&mut f);
+    let mut tables = scene.tables();
+    tables.push(forces.to_table());
+    tables.push(decay.table(&names));
+    Ok(StageOutput::new(tables, f))
+}
+
+/// What the drive did, for its figures.
+struct Drove {
+    speed: f64,
+    duration: f64,
+    reaction: (f64, f64),
+}
+
+/// The drive, the rest after it and the fracture demand of the state at rest.
+fn drive_figures(f: &mut Figures, p: &DriveParams, d: &Drove, decay: &RestDecay, demand: &Demand) {
     f.number(
         "displacement_m",
         p.displacement,
@@ -339,11 +252,11 @@ fn drive(
     .key("{}");
     f.number(
         "drive_speed_m_per_s",
-        speed,
+        d.speed,
         "m/s",
         "its speed, adjusted to whole steps",
     );
-    f.number("drive_time_s", steps as f64 * dt, "s", "how long it moved")
+    f.number("drive_time_s", d.duration, "s", "how long it moved")
         .key("in {}");
     f.number(
         "rest_time_s",
@@ -360,13 +273,13 @@ fn drive(
     );
     f.number(
         "base_fx_n",
-        fx,
+        d.reaction.0,
         "N",
         "reaction sum FX of the driven group at rest",
     );
     f.number(
         "base_fz_n",
-        fz,
+        d.reaction.1,
         "N",
         "reaction sum FZ of the driven group at rest",
     );
@@ -394,9 +307,4 @@ fn drive(
         format!("{:?}", p.end_columns).to_lowercase(),
         "what the end columns did: fixed, follow or free",
     );
-    scene.numerics(&mut f);
-    let mut tables = scene.tables();
-    tables.push(forces.to_table());
-    tables.push(decay.table(&names));
-    Ok(StageOutput::new(tables, f))
 }
