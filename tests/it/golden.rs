@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use crate::support::{PAPER, Project, Run, copy_dir, paper};
+use crate::support::{PAPER, Project, Run, from_paper, paper, paper_cache};
 use edem_pipe::pipeline::golden::check::golden_files;
 use edem_pipe::pipeline::golden::file::Value;
 
@@ -18,13 +18,15 @@ fn checked() -> &'static (&'static Project, Run) {
     static RUN: OnceLock<(&'static Project, Run)> = OnceLock::new();
     RUN.get_or_init(|| {
         let p = paper();
-        let dir = golden_dir();
+        let (dir, cache) = (golden_dir(), paper_cache());
         let r = p.run(&[
             "golden",
             "check",
             "pipelines/paper.yaml",
             "--golden",
             dir.to_str().unwrap(),
+            "--cache",
+            cache.to_str().unwrap(),
         ]);
         (p, r)
     })
@@ -48,9 +50,7 @@ fn the_paper_pipeline_matches_its_golden_files() {
 
 #[test]
 fn a_moved_barrier_factor_fails_exactly_the_figure_it_moves() {
-    let (base, _) = checked();
-    let p = Project::new("golden-perturbed");
-    copy_dir(&base.dir.join("pipelines"), &p.dir.join("pipelines"));
+    let p = from_paper("golden-perturbed");
     let edited = PAPER.replacen(
         "barrier: {start: 750.0, factor: 1.1, scale: [cohesion, strain]}",
         "barrier: {start: 750.0, factor: 1.3, scale: [cohesion, strain]}",

@@ -4,7 +4,7 @@
 //! Exact figures are pinned by the golden files; these are the qualitative results and the
 //! pipeline's behaviour around them.
 
-use crate::support::{PAPER, Project, copy_dir, paper};
+use crate::support::{PAPER, Project, from_paper, paper};
 use edem_pipe::tables::summary::{number, text};
 use edem_pipe::tables::{Table, read_parquet};
 
@@ -152,9 +152,7 @@ fn the_summary_table_lists_every_case_beside_the_paper() {
 
 #[test]
 fn editing_only_a_barrier_factor_reruns_only_that_barrier_and_the_report() {
-    let base = paper();
-    let p = Project::new("paper-edit");
-    copy_dir(&base.dir.join("pipelines"), &p.dir.join("pipelines"));
+    let p = from_paper("paper-edit");
     let edited = PAPER.replacen(
         "barrier: {start: 750.0, factor: 1.2, scale: [cohesion, beta]}",
         "barrier: {start: 750.0, factor: 1.25, scale: [cohesion, beta]}",
@@ -179,9 +177,7 @@ fn editing_only_a_barrier_factor_reruns_only_that_barrier_and_the_report() {
 
 #[test]
 fn a_rupture_gives_the_same_bytes_on_one_and_two_threads() {
-    let base = paper();
-    let p = Project::new("paper-threads");
-    copy_dir(&base.dir.join("pipelines"), &p.dir.join("pipelines"));
+    let p = from_paper("paper-threads");
     p.write("pipelines/paper.yaml", PAPER);
     let manifest = |p: &Project| {
         let link = p

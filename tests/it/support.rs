@@ -149,18 +149,55 @@ pub fn copy_dir(from: &Path, to: &Path) {
 /// pipelines/paper.yaml as committed.
 pub const PAPER: &str = include_str!("../../pipelines/paper.yaml");
 
+/// The cache of the shared paper run: kept in the target directory between test runs, so a
+/// second `cargo test` with the same code takes the paper's three minutes of simulation from
+/// it (the cache's keys cover the code fingerprint: any change to src/ recomputes everything).
+/// `EDEM_TEST_FRESH=1` runs the paper pipeline afresh into a temporary cache instead.
+pub fn paper_cache() -> PathBuf {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        if std::env::var_os("EDEM_TEST_FRESH").is_some() {
+            std::env::temp_dir().join(format!("edem-test-paper-cache-{}", std::process::id()))
+        } else {
+            Path::new(env!("CARGO_TARGET_TMPDIR")).join("paper-cache")
+        }
+    })
+    .clone()
+}
+
 /// One project with the whole paper pipeline run once, shared by every test that reads its
 /// results (the golden check, the rupture and the crust experiments): in one test binary the
-/// paper's three minutes of simulation are spent once. Its two branches run side by side
-/// (`--jobs 2`).
+/// paper pipeline runs once, its two branches side by side (`--jobs 2`), into
+/// [`paper_cache`]. Objects there that the paper pipeline no longer uses (older code, the
+/// edited variants of earlier test runs) are removed first.
 pub fn paper() -> &'static Project {
     static RUN: std::sync::OnceLock<Project> = std::sync::OnceLock::new();
     RUN.get_or_init(|| {
         let p = Project::new("paper");
         p.write("pipelines/paper.yaml", PAPER);
-        p.ok(&["run", "pipelines/paper.yaml", "--jobs", "2", "--quiet"]);
+        let cache = paper_cache();
+        let cache = cache.to_str().expect("a UTF-8 target directory");
+        p.ok(&["gc", "pipelines/paper.yaml", "--cache", cache]);
+        p.ok(&[
+            "run",
+            "pipelines/paper.yaml",
+            "--jobs",
+            "2",
+            "--quiet",
+            "--cache",
+            cache,
+        ]);
         p
     })
+}
+
+/// A project whose cache starts as a copy of the shared paper run's (for a test that edits the
+/// paper pipeline and looks at what reruns).
+pub fn from_paper(name: &str) -> Project {
+    paper();
+    let p = Project::new(name);
+    copy_dir(&paper_cache(), &p.cache());
+    p
 }
 
 /// The three-stage pipeline of the incremental tests.
