@@ -5,7 +5,7 @@ experiment: crust fracture, sections 4 and 5
 figures:
 - stage: crust
   figure: outputs_sha256
-  value: 8cb553e73b62d1afd08040b37073e53b456bff1f8f04bba220d0c5e5542dc8a3
+  value: ac68d46ea518ac6f3f53a9ac030459b1ca3b4cb3deb086764d9d44ed73012548
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the default seed''s bytes; other seeds give other packings'
 - stage: crust
@@ -46,49 +46,43 @@ figures:
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (9) and dt 8e-5 (41)
 - stage: shear-box
   figure: cracks
-  value: 305.0
+  value: 293.0
   unit: '1'
   absolute: 84.0
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (56) and dt 8e-5 (4)
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (56) and dt 8e-5 (7)
 - stage: shear-box
   figure: force_drops
-  value: 9.0
+  value: 10.0
   unit: '1'
-  absolute: 3.0
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (2) and dt 8e-5 (0)
+  absolute: 7.5
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (5) and dt 8e-5 (2)
 - stage: shear-box
   figure: area_min_m2
-  value: 83090.89845653427
+  value: 83090.90340593658
   unit: m^2
-  relative: 0.000124
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (6.888) and dt 8e-5 (0.5558)
+  relative: 0.000119
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (6.615) and dt 8e-5 (0.9064)
 - stage: shear-box
   figure: crack_axis_deg
-  value: -21.278000380542498
+  value: -22.250027738402427
   unit: deg
-  relative: 0.146
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (2.071) and dt 8e-5 (1.321)
+  relative: 0.3
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (4.447) and dt 8e-5 (2.403)
 - stage: shear-box
   figure: event_size_exponent
-  value: 2.177299853582955
+  value: 2.247019687497531
   unit: '1'
-  relative: 0.283
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0.4111) and dt 8e-5 (0.07557)
+  relative: 0.201
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0.3011) and dt 8e-5 (0.05128)
 - stage: crust-critical
   figure: beta_cr
-  value: 1.10858
+  value: 1.10874
   unit: '1'
   relative: 0.114
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0.08432) and dt 8e-5 (0.02535)
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0.08452) and dt 8e-5 (0.02487)
 - stage: fracture-by-beta
-  figure: cracks
-  value: 749.0
+  figure: shear_cracks
+  value: 0.0
   unit: '1'
-  absolute: 2361.0
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (1504) and dt 8e-5 (1574)
-- stage: fracture-by-beta
-  figure: base_shear_drop_fraction
-  value: 0.24946463981474354
-  unit: '1'
-  relative: 1.37
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0.2274) and dt 8e-5 (0.03504)
+  absolute: 0.5
+  reason: 'identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5): lowering beta cracks by tension only; the crack count and the drop fraction are not pinned (golden/README.md)'

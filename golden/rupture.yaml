@@ -5,54 +5,54 @@ experiment: rupture experiments, sections 6 and 7
 figures:
 - stage: fault
   figure: outputs_sha256
-  value: 5a6b58b71fb424f9fe13fb414bc650eb9dec9d28a74f7593ae99aaf848daa408
+  value: 5d5115debb596e13ec3c01dfb7281129d2085c640ec3d48db5a065e33e459fc0
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the same for every seed'
 - stage: fault-bonds
   figure: outputs_sha256
-  value: fc4fdf0ebbe98a5d57a6d07983f2760e0a832bd853cc2873a7b5f730686fd474
+  value: f266fb4cfb1e1f1314148a6c54f275cf2802a644bcaeed3d8ea3f77e3ad08899
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the same for every seed'
 - stage: printed-fault
   figure: outputs_sha256
-  value: 1e188608548146e014803bfc40ce0afb9965c0d105b8c0d47a18de5e1774a25e
+  value: 61b889c369c3463d0e6e4a188fd7218d57d4db0c207cbcde28dca667ead247a5
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the same for every seed'
 - stage: printed-bonds
   figure: outputs_sha256
-  value: 2c7f355a8ce81e95db0ab7dd183cd7601f585c0944a8c230ef5f9ece44c3c22c
+  value: e6bc74e0fd7928ed04530e37cc14f4262937353448a3dee3c81d13c859b0ccbc
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the same for every seed'
 - stage: fault-critical
   figure: beta_cr
-  value: 1.04267
+  value: 1.0427600000000001
   unit: '1'
-  relative: 8.63e-6
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (6e-06)
+  relative: 0.000023
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (1.6e-05)
 - stage: compressive-critical
   figure: cohesion_cr_n
-  value: 586107746.7060772
+  value: 591366950.4492353
   unit: N
   relative: 0.00067
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (2.618e+05)
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (2.642e+05)
 - stage: standard
   figure: rupture_velocity_m_per_s
-  value: 2830.300877320122
+  value: 2631.5789206177174
   unit: m/s
-  relative: 0.00562
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (10.61)
+  relative: 0.00528
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (9.268)
 - stage: standard
   figure: vr_over_vp
-  value: 0.9279675007606957
+  value: 0.862812760858268
   unit: '1'
-  relative: 0.00562
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.003478)
+  relative: 0.00528
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.003039)
 - stage: standard
   figure: tension_cracks
   value: 583.0
   unit: '1'
-  absolute: 0.5
-  reason: identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)
+  absolute: 4.5
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (3)
 - stage: standard
   figure: shear_cracks
   value: 0.0
@@ -66,13 +66,13 @@ figures:
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
 - stage: barrier-110
   figure: vr_over_vp
-  value: 0.33456008583745495
+  value: 0.34879672318670973
   unit: '1'
-  relative: 0.0179
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.003986)
+  relative: 0.00636
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.001478)
 - stage: barrier-110
   figure: arrested
-  value: yes
+  value: no
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
 - stage: barrier-120
@@ -82,10 +82,10 @@ figures:
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
 - stage: barrier-120
   figure: arrest_x_m
-  value: 746.6263613360147
+  value: 746.6537434973179
   unit: m
-  relative: 2.75e-6
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.001367)
+  relative: 3.12e-6
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.001555)
 - stage: barrier-130
   figure: arrested
   value: yes
@@ -93,10 +93,10 @@ figures:
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
 - stage: barrier-130
   figure: arrest_x_m
-  value: 746.6263613360147
+  value: 746.6537434973179
   unit: m
-  relative: 2.75e-6
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.001367)
+  relative: 3.12e-6
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.001555)
 - stage: barrier-random
   figure: arrested
   value: yes
@@ -104,52 +104,52 @@ figures:
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
 - stage: barrier-random
   figure: arrest_x_m
-  value: 746.6263613360147
+  value: 746.6537434973179
   unit: m
-  relative: 0.03
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (14.91) and dt 8e-5 (0.001367)
+  relative: 0.0299
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (14.89) and dt 8e-5 (0.001555)
 - stage: barrier-strain-110
   figure: vr_over_vp
-  value: 0.8628130591167298
+  value: 0.7932343075389368
   unit: '1'
-  relative: 0.0156
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.008988)
+  relative: 0.00962
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.005088)
 - stage: barrier-strain-120
   figure: vr_over_vp
-  value: 0.7969395800636893
+  value: 0.7451565186316901
   unit: '1'
-  relative: 0.0166
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.008794)
+  relative: 0.0268
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.01331)
 - stage: barrier-strain-130
   figure: vr_over_vp
-  value: 0.745156724960999
-  unit: '1'
-  relative: 0.00898
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.004459)
-- stage: barrier-strain-random
-  figure: vr_over_vp
-  value: 0.7809051462276865
-  unit: '1'
-  relative: 0.00359
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0.001871) and dt 8e-5 (0.0008389)
-- stage: barrier-angle-130
-  figure: vr_over_vp
-  value: 0.9280683394426197
-  unit: '1'
-  relative: 0.00546
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.003377)
-- stage: printed-standard
-  figure: vr_over_vp
-  value: 1.2610341009932782
+  value: 0.6830601236989465
   unit: '1'
   relative: 1e-6
-  reason: identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (1.267e-07)
+- stage: barrier-strain-random
+  figure: vr_over_vp
+  value: 0.7235125664502863
+  unit: '1'
+  relative: 0.00805
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0.00388) and dt 8e-5 (0.001194)
+- stage: barrier-angle-130
+  figure: vr_over_vp
+  value: 0.8628127655031295
+  unit: '1'
+  relative: 0.00529
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.003041)
+- stage: printed-standard
+  figure: vr_over_vp
+  value: 1.19952333063951
+  unit: '1'
+  relative: 1e-6
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0)
 - stage: compressive-standard
   figure: vr_over_vp
-  value: 1.041793852730061
+  value: 1.053482053674027
   unit: '1'
-  relative: 0.0035
-  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.00243)
+  relative: 0.00107
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.0007496)
 - stage: compressive-standard
   figure: tension_cracks
   value: 8.0
@@ -164,7 +164,7 @@ figures:
   reason: identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)
 - stage: second-crack
   figure: threshold_offset_elements
-  value: 6.0
+  value: 4.0
   unit: elements
   absolute: 0.5
   reason: identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)
@@ -176,7 +176,85 @@ figures:
   reason: identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)
 - stage: crack-swarm-weakened
   figure: cracks
-  value: 216.0
+  value: 306.0
   unit: '1'
   absolute: 0.5
   reason: identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)
+- stage: fault-waves
+  figure: p_compression_m_per_s
+  value: 3033.2731205072864
+  unit: m/s
+  relative: 3.76e-6
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.007595)
+- stage: fault-waves
+  figure: p_tension_m_per_s
+  value: 2144.840448887653
+  unit: m/s
+  relative: 1.72e-6
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.00246)
+- stage: standard
+  figure: vr_over_measured_p_compression
+  value: 0.8675707119237619
+  unit: '1'
+  relative: 0.00529
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.003058)
+- stage: standard
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-110
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-120
+  figure: outcome
+  value: arrested
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-130
+  figure: outcome
+  value: arrested
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-random
+  figure: outcome
+  value: arrested
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-strain-110
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-strain-120
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-strain-130
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-strain-random
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-angle-130
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: printed-standard
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: compressive-standard
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'

@@ -68,10 +68,27 @@ stages:
     apply: [beta]
     cohesion_otherwise: 5.0e9
 
+  # Wave speeds measured by a pulse (README, "Wave speeds"), not computed from the constants:
+  # the lattice as a medium (every row bonded alike, its supports released; a plane P wave
+  # then meets no ground) ...
+  fault-medium-bonds:
+    kind: bond
+    needs: fault
+    between_supports: true
+  fault-waves:
+    kind: wave-speed
+    needs: fault-medium-bonds
+    supports: free
+  # ... and each prepared model as it is, at rest after pre-shear between its fixed rows:
+  # the wave is guided there, and its earliest part is timed.
+  fault-waves-prepared:
+    kind: wave-speed
+    needs: fault-preshear
+
   # Section 6.3.1: the standard case, a few pore springs broken at the bottom-left corner.
   standard:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: &corner {x: 0.0, z: 0.0, count: 3}
     limits: &limits {duration: 1.5, quiet_time: 0.1}
 
@@ -80,25 +97,25 @@ stages:
   # (README); the strain-to-failure and friction-angle readings follow as variants.
   barrier-110:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.1, scale: [cohesion, beta]}
   barrier-120:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.2, scale: [cohesion, beta]}
   barrier-130:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.3, scale: [cohesion, beta]}
   barrier-random:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, random: [1.0, 1.5], scale: [cohesion, beta]}
@@ -106,25 +123,25 @@ stages:
   # The strain-to-failure reading: beta' - 1 = s*(beta - 1).
   barrier-strain-110:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.1, scale: [cohesion, strain]}
   barrier-strain-120:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.2, scale: [cohesion, strain]}
   barrier-strain-130:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.3, scale: [cohesion, strain]}
   barrier-strain-random:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, random: [1.0, 1.5], scale: [cohesion, strain]}
@@ -133,7 +150,7 @@ stages:
   # slow the rupture; one factor shows it.
   barrier-angle-130:
     kind: rupture
-    needs: fault-critical
+    needs: [fault-critical, fault-waves]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.3, scale: [cohesion, friction_angle]}
@@ -170,7 +187,7 @@ stages:
     cohesion_otherwise: 5.0e9
   printed-standard:
     kind: rupture
-    needs: printed-critical
+    needs: [printed-critical, fault-waves]
     dt: 5.0e-5
     incite: *corner
     limits: *limits
@@ -204,9 +221,12 @@ stages:
 
   # The standard rupture in the compressive model: 20 pore springs broken at the corner (3,
   # 6 and 10 do not start a rupture at this margin).
+  compressive-waves-prepared:
+    kind: wave-speed
+    needs: compressive-preshear
   compressive-standard:
     kind: rupture
-    needs: compressive-critical
+    needs: [compressive-critical, fault-waves]
     incite: {x: 0.0, z: 0.0, count: 20}
     limits: *limits
 

@@ -1,5 +1,5 @@
 # Kernel reference: with every effect off only the normal element springs act, pore springs and dashpots unread
-# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test kernel_golden.
+# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test it kernel_golden.
 scene: all_effects_off
 steps: 300
 dt: 1e-4

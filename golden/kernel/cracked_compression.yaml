@@ -1,5 +1,5 @@
 # Kernel reference: a cracked pore spring carries compression while R < L and never tension (2.4.2)
-# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test kernel_golden.
+# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test it kernel_golden.
 scene: cracked_compression
 steps: 600
 dt: 1e-4

@@ -1,5 +1,5 @@
 # Kernel reference: tangential springs capped by Coulomb friction mu*f_n: sliding discs under gravity (2.2.9-2.2.11)
-# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test kernel_golden.
+# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test it kernel_golden.
 scene: friction_slip
 steps: 400
 dt: 1e-4

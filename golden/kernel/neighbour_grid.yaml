@@ -1,5 +1,5 @@
 # Kernel reference: the sorted cell list finds the same contacts as a brute-force search
-# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test kernel_golden.
+# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test it kernel_golden.
 scene: neighbour_grid
 steps: 500
 dt: 1e-4

@@ -1,5 +1,5 @@
 # Kernel reference: normal element springs in total form: overlapping pairs push apart along the centre line (2.2.5)
-# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test kernel_golden.
+# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test it kernel_golden.
 scene: normal_contact
 steps: 300
 dt: 1e-4

@@ -1,5 +1,5 @@
 # Kernel reference: an intact pore spring cracks in tension at R >= beta*L (2.4.4), the cause recorded
-# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test kernel_golden.
+# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test it kernel_golden.
 scene: pore_tension_break
 steps: 600
 dt: 1e-4

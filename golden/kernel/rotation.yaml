@@ -1,5 +1,5 @@
 # Kernel reference: rotation enters the tangential increments and is integrated (2.2.4b, 2.3.1c, 2.5.3)
-# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test kernel_golden.
+# Rewritten by EDEM_UPDATE_KERNEL_GOLDEN=1 cargo test --release --test it kernel_golden.
 scene: rotation
 steps: 400
 dt: 1e-4

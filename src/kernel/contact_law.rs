@@ -56,11 +56,26 @@ impl PairGeometry {
     /// positive) and a shear force `shear` (2.2.13, restoring sign), as [FX_i, FZ_i, M_i, M_j].
     #[inline(always)]
     pub fn resultants(&self, normal: f64, shear: f64, ri: f64, rj: f64) -> [f64; 4] {
+        self.resultants_split(normal, shear, shear, ri, rj)
+    }
+
+    /// The same with the shear force on the centres (`shear`) and the one acting at the radii
+    /// for the moments (`moment_shear`) apart: they differ for an intact pore spring whose
+    /// shear force is the gradient of its energy (`pore_law::shear_strain`).
+    #[inline(always)]
+    pub fn resultants_split(
+        &self,
+        normal: f64,
+        shear: f64,
+        moment_shear: f64,
+        ri: f64,
+        rj: f64,
+    ) -> [f64; 4] {
         [
             -normal * self.nx + shear * self.nz, // -f_n cos a - f_s (-sin a)
             -normal * self.nz - shear * self.nx, // -f_n sin a - f_s cos a
-            -ri * shear,
-            -rj * shear,
+            -ri * moment_shear,
+            -rj * moment_shear,
         ]
     }
 }
@@ -91,8 +106,11 @@ pub fn element_contact<const FRICTION: bool, const DASHPOT: bool, const ENERGY: 
     energy: &mut PairEnergy,
 ) -> (f64, f64) {
     if overlap < 0.0 {
-        if ENERGY && FRICTION {
-            energy.friction += spring_energy(*shear_history, constants.shear_stiffness);
+        if ENERGY && FRICTION && constants.shear_stiffness > 0.0 {
+            // it held f_es^2/(2 k_es) at the step before, and its force there worked over the
+            // half step after it (-f_es * slip / 2, the leapfrog's trapezoid): both are lost
+            energy.friction += spring_energy(*shear_history, constants.shear_stiffness)
+                + 0.5 * *shear_history * geometry.slip;
         }
         *shear_history = 0.0;
         return (0.0, 0.0);

@@ -20,8 +20,9 @@
 //!   (the centred form the integrator uses);
 //! - friction (2.2.11): a capped shear spring loses the work done on it in the step minus what
 //!   it stores ([`sliding_loss`]); a contact that opens loses its f_es^2/(2 k_s);
-//! - breaking (2.4.4, 2.4.5): the strain of a pore spring just before it cracked minus just
-//!   after.
+//! - breaking (2.4.4, 2.4.5): what the pore spring held minus what the cracked spring holds,
+//!   with the spring's work over the half steps around its last intact force taken as the
+//!   leapfrog takes it (`pore_law::pore_spring`).
 //!
 //! Balance: (kinetic + strain) - (initial + work in - dissipated), reported absolute and relative
 //! to the largest of the energies involved. All sums are in index order on one thread: the same
@@ -51,6 +52,9 @@ pub struct PairEnergy {
     pub friction: f64,
     /// Released by a pore spring cracking in this step, J.
     pub released: f64,
+    /// The intact pore spring's shear displacement s at this step, m (0 otherwise): what a
+    /// crack at the next step needs to book the work of its last half step.
+    pub pore_shear_strain: f64,
 }
 
 impl PairEnergy {

@@ -40,6 +40,47 @@ pub struct Material {
     /// mu = tan(phi), friction coefficient of element contacts (2.2.11b) and of pore springs
     /// (2.4.5, 2.5.6).
     pub friction: f64,
+    /// How an intact pore spring's shear force follows from its shear displacement
+    /// (default: [`PoreShear::Conservative`]).
+    pub pore_shear: PoreShear,
+}
+
+/// The shear law of an intact pore spring (2.5.3, 2.5.5). Both book the strain energy
+/// 1/2 k_ps s^2 of a shear displacement s; they differ in s and in how its force acts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum PoreShear {
+    /// s = -L*theta + (L/(r_i + r_j))*(r_i*dphi_i + r_j*dphi_j), theta the bond's turn since it
+    /// was set: the force on the centres is k_ps*s*L/R along the tangent and the moments
+    /// k_ps*s*L/(r_i + r_j)*r_i, r_j, the exact gradient of the energy. Linear and angular
+    /// momentum and energy are conserved by the intact spring (a rigid rotation of the pair
+    /// strains nothing). For touching discs (L = r_i + r_j, the section-6 lattice) the
+    /// rotation term is the paper's r_i*phi_i + r_j*phi_j.
+    #[default]
+    Conservative,
+    /// The paper's (2.5.3) as the code first read it: s = -L*sin(theta) + (r_i*dphi_i +
+    /// r_j*dphi_j), the force k_ps*s along the tangent on the centres and at the contact
+    /// radii. Not the gradient of 1/2 k_ps s^2 (the factor L/R and theta against sin(theta)):
+    /// the energy ledger does not close with it; kept for comparison.
+    PaperLiteral,
+}
+
+impl PoreShear {
+    /// The name pipeline files and tables use.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PoreShear::Conservative => "conservative",
+            PoreShear::PaperLiteral => "paper-literal",
+        }
+    }
+
+    /// The law called `name`.
+    pub fn from_name(name: &str) -> Option<PoreShear> {
+        match name {
+            "conservative" => Some(PoreShear::Conservative),
+            "paper-literal" => Some(PoreShear::PaperLiteral),
+            _ => None,
+        }
+    }
 }
 
 impl Material {
@@ -101,7 +142,8 @@ impl Material {
         ]
     }
 
-    /// The material of `values` in the order of [`Material::FIELDS`].
+    /// The material of `values` in the order of [`Material::FIELDS`], with the default
+    /// pore-shear law.
     pub fn from_values(v: [f64; 13]) -> Material {
         Material {
             density: v[0],
@@ -117,6 +159,7 @@ impl Material {
             critical_strain: v[10],
             cohesion: v[11],
             friction: v[12],
+            pore_shear: PoreShear::default(),
         }
     }
 
@@ -178,6 +221,7 @@ impl Material {
             critical_strain: 1.10,
             cohesion: 5.0e12,
             friction: 2.0,
+            pore_shear: PoreShear::default(),
         }
     }
 
@@ -199,6 +243,7 @@ impl Material {
             critical_strain: 1.1,
             cohesion: 5.0e12,
             friction: 2.0,
+            pore_shear: PoreShear::default(),
         }
     }
 

@@ -28,7 +28,7 @@ pub use energy::EnergyLedger;
 pub use guards::{Guard, GuardLimits, GuardTrip};
 pub use integrators::Integrator;
 pub use lattice::{Lattice, LatticeSupports, square_lattice};
-pub use material::{ContactConstants, Material, MaterialError};
+pub use material::{ContactConstants, Material, MaterialError, PoreShear};
 pub use pore_law::{BreakCause, PoreState};
 pub use pore_springs::{BreakEvent, PoreSpringSet};
 pub use simulation::{

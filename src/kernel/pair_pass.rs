@@ -14,7 +14,7 @@ use super::elements::ElementSet;
 use super::energy::PairEnergy;
 use super::material::ContactConstants;
 use super::neighbours::ContactList;
-use super::pore_law::{PoreConstants, pore_spring, shear_offset};
+use super::pore_law::{PoreConstants, pore_spring, shear_strain};
 use super::pore_springs::PoreSpringSet;
 
 /// The least pairs per rayon task: below this a pass runs in one task, because waking a second
@@ -56,6 +56,8 @@ pub struct PairInputs<'a> {
     pub rate: f64,
     /// The step being computed (for break records).
     pub step: u64,
+    /// Whether the pairs' energy slots hold the ledger's last step (false on its first).
+    pub ledger_continues: bool,
 }
 
 /// Writes a pair's resultants [FX_i, FZ_i, M_i, M_j] as its two half-slots: [FX, FZ, M] on i
@@ -223,6 +225,12 @@ pub fn bond_pass<
                     let g = geometry::<ROT>(a, b);
                     let division = a.division as usize;
                     let contact = &input.contact_table[division * input.divisions + division];
+                    // a pore spring's strain at the step before (for the energy a crack releases)
+                    let previous = if ENERGY && input.ledger_continues {
+                        (energy.pore_strain, energy.pore_shear_strain)
+                    } else {
+                        (f64::NAN, f64::NAN)
+                    };
                     if ENERGY {
                         *energy = PairEnergy {
                             nx: g.nx,
@@ -239,13 +247,13 @@ pub fn bond_pass<
                             contact_shear,
                             energy,
                         );
+                    let mut moment_shear = shear;
                     if PORE {
                         let rotation = if ROT {
                             a.r_phi + b.r_phi - bond.rotation
                         } else {
                             0.0
                         };
-                        let offset = shear_offset(&g, bond.dx, bond.dz, rotation);
                         let base = &input.pore_table[division];
                         let scaled;
                         let constants = if strength.is_empty() {
@@ -254,18 +262,30 @@ pub fn bond_pass<
                             scaled = strength[chunk * c + local].apply(base);
                             &scaled
                         };
+                        let radii = a.radius + b.radius;
+                        let strain = shear_strain(
+                            &g,
+                            bond.dx,
+                            bond.dz,
+                            bond.length,
+                            rotation,
+                            radii,
+                            constants.shear_law,
+                        );
                         let response = pore_spring::<PORE_DASHPOT, ENERGY>(
                             &g,
                             bond.length,
-                            offset,
+                            &strain,
                             constants,
                             input.rate,
                             state,
                             cracked,
                             energy,
+                            previous,
                         );
                         normal += response.normal;
                         shear += response.shear;
+                        moment_shear += response.moment_shear;
                         if let Some((why, fpn, fps)) = response.broke {
                             cause[local] = Some(why);
                             at[local] = input.step;
@@ -274,7 +294,8 @@ pub fn bond_pass<
                             broke += 1;
                         }
                     }
-                    write_halves(out, g.resultants(normal, shear, a.radius, b.radius));
+                    let r = g.resultants_split(normal, shear, moment_shear, a.radius, b.radius);
+                    write_halves(out, r);
                 }
                 broke
             },

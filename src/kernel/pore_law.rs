@@ -1,9 +1,11 @@
 //! The pore spring's force law and fracture criteria (paper 2.4.2, 2.5).
 //!
 //! Intact (state 1): normal force from the change of length, k_pn*(L - R), in tension and in
-//! compression (2.5.1, 2.5.4); shear force k_ps*c'_s from the tangential offset of the two
+//! compression (2.5.1, 2.5.4); shear force k_ps*s from the shear displacement s of the two
 //! elements since the spring was set, rotation included (2.5.2, 2.5.3, 2.5.5), in total form so
-//! it does not drift; dashpots c_pn, c_ps on the relative velocity (3.1.6c, d).
+//! it does not drift; dashpots c_pn, c_ps on the relative velocity (3.1.6c, d). The shear law
+//! ([`PoreShear`], a material property) says what s is and how its force acts: by default the
+//! exact gradient of the energy 1/2 k_ps s^2 ([`shear_strain`]).
 //!
 //! It cracks (to state 2) in tension when R >= beta*L (2.4.4), or in shear when |f_ps| exceeds
 //! C + mu*f_pn under compression (2.4.5, 2.5.6) or C under tension (2.5.7); then the shear force
@@ -15,7 +17,7 @@
 
 use super::contact_law::PairGeometry;
 use super::energy::{PairEnergy, sliding_loss, spring_energy};
-use super::material::Material;
+use super::material::{Material, PoreShear};
 
 /// The state of a pore spring (paper 2.4.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -68,6 +70,8 @@ pub struct PoreConstants {
     pub cohesion: f64,
     /// mu.
     pub friction: f64,
+    /// The shear law.
+    pub shear_law: PoreShear,
 }
 
 impl PoreConstants {
@@ -81,7 +85,66 @@ impl PoreConstants {
             critical_strain: m.critical_strain,
             cohesion: m.cohesion,
             friction: m.friction,
+            shear_law: m.pore_shear,
         }
+    }
+}
+
+/// The shear displacement of an intact pore spring and how its force acts (see [`PoreShear`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShearStrain {
+    /// s, m: the elastic shear force is k_ps*s (2.5.5).
+    pub s: f64,
+    /// The force k_ps*s times this acts on the centres along the tangent (L/R, or 1).
+    pub on_centres: f64,
+    /// The force k_ps*s times this acts at the radii for the moments (L/(r_i + r_j), or 1).
+    pub on_moments: f64,
+}
+
+/// The shear displacement of an intact pore spring whose pair is at `geometry`, set with the
+/// vector `(rest_dx, rest_dz)` from i to j and rest length `rest_length`, with `rotation` the
+/// change of r_i*phi_i + r_j*phi_j since it was set and `radii` = r_i + r_j.
+///
+/// Conservative: theta = atan2(d x n, d . n) is the bond's turn since it was set (in (-pi, pi];
+/// a pore spring cracks long before it turns half a circle); s = -L*theta + rotation*L/radii,
+/// so that s is unchanged by a rigid rotation of the pair, and its gradient with respect to the
+/// centres is -L/R along the tangent. Paper-literal: s = d . t + rotation = -L*sin(theta) +
+/// rotation (2.5.2, 2.5.3 with the shear displacement measured across the current direction).
+#[inline(always)]
+pub fn shear_strain(
+    geometry: &PairGeometry,
+    rest_dx: f64,
+    rest_dz: f64,
+    rest_length: f64,
+    rotation: f64,
+    radii: f64,
+    law: PoreShear,
+) -> ShearStrain {
+    match law {
+        PoreShear::Conservative => {
+            let cross = rest_dx * geometry.nz - rest_dz * geometry.nx; // d x n = L sin(theta)
+            let dot = rest_dx * geometry.nx + rest_dz * geometry.nz; // d . n = L cos(theta)
+            let theta = cross.atan2(dot);
+            let lever = if radii > 0.0 {
+                rest_length / radii
+            } else {
+                1.0
+            };
+            ShearStrain {
+                s: -rest_length * theta + lever * rotation,
+                on_centres: if geometry.distance > 0.0 {
+                    rest_length / geometry.distance
+                } else {
+                    1.0
+                },
+                on_moments: lever,
+            }
+        }
+        PoreShear::PaperLiteral => ShearStrain {
+            s: shear_offset(geometry, rest_dx, rest_dz, rotation),
+            on_centres: 1.0,
+            on_moments: 1.0,
+        },
     }
 }
 
@@ -90,15 +153,17 @@ impl PoreConstants {
 pub struct PoreResponse {
     /// Normal force, compression positive, N (dashpot included).
     pub normal: f64,
-    /// Shear force, N (dashpot included).
+    /// Shear force on the centres, along the tangent, N (dashpot included).
     pub shear: f64,
+    /// The shear force whose lever arms r_i, r_j give the moments, N (dashpot included).
+    pub moment_shear: f64,
     /// Set when the spring cracked in this step: the cause and the intact spring's elastic
     /// normal and shear forces at the break.
     pub broke: Option<(BreakCause, f64, f64)>,
 }
 
-/// One step of a pore spring. `rest_length` is L, `offset` the signed tangential offset c'_s of
-/// (2.5.3) (used while intact), `state` and `cracked_shear` its state and frictional history,
+/// One step of a pore spring. `rest_length` is L, `strain` its shear displacement (used while
+/// intact, [`shear_strain`]), `state` and `cracked_shear` its state and frictional history,
 /// `rate` 1/dt. `ENERGY` true adds its strain and what it dissipated or released in this step
 /// to `energy` (see `energy.rs`).
 #[inline(always)]
@@ -106,12 +171,13 @@ pub struct PoreResponse {
 pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
     geometry: &PairGeometry,
     rest_length: f64,
-    offset: f64,
+    strain: &ShearStrain,
     constants: &PoreConstants,
     rate: f64,
     state: &mut PoreState,
     cracked_shear: &mut f64,
     energy: &mut PairEnergy,
+    previous: (f64, f64),
 ) -> PoreResponse {
     let r = geometry.distance;
     let stretch = rest_length - r;
@@ -119,8 +185,20 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
     let normal_strain = 0.5 * elastic_normal * stretch;
     let mut broke = None;
     if *state == PoreState::Intact {
-        let elastic_shear = constants.shear_stiffness * offset; // (2.5.5)
-        let intact_strain = normal_strain + 0.5 * elastic_shear * offset;
+        let elastic_shear = constants.shear_stiffness * strain.s; // (2.5.5)
+        let intact_strain = normal_strain + 0.5 * elastic_shear * strain.s;
+        let (previous_strain, previous_s) = previous;
+        let known = !previous_strain.is_nan();
+        // the intact strain over the step, and its normal part at the step before
+        let (over_the_step, normal_before) = if known {
+            let shear_before = 0.5 * constants.shear_stiffness * previous_s * previous_s;
+            (
+                0.5 * (previous_strain + intact_strain),
+                previous_strain - shear_before,
+            )
+        } else {
+            (intact_strain, normal_strain)
+        };
         let limit = if elastic_normal > 0.0 {
             constants.cohesion + constants.friction * elastic_normal // (2.4.5, 2.5.6)
         } else {
@@ -131,8 +209,9 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
             *state = PoreState::Cracked;
             *cracked_shear = 0.0;
             if ENERGY {
-                energy.released += intact_strain;
+                energy.released += over_the_step;
             }
+            // (cracked in tension: it holds nothing and its force at step n is none)
         } else if elastic_shear.abs() > limit {
             broke = Some((BreakCause::Shear, elastic_normal, elastic_shear));
             *state = PoreState::Cracked;
@@ -140,49 +219,63 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
             let tau_c = limit.copysign(elastic_shear);
             *cracked_shear = tau_c;
             if ENERGY {
-                let after = if elastic_normal > 0.0 {
-                    normal_strain
+                let compressed = elastic_normal > 0.0;
+                let after = if compressed { normal_strain } else { 0.0 }
+                    + spring_energy(tau_c, constants.shear_stiffness);
+                // the cracked spring's forces at step n, over the half step before it: its
+                // normal spring (when compressed) and tau_c against the shear displacement
+                let ds = if known { strain.s - previous_s } else { 0.0 };
+                let normal_work = if compressed {
+                    0.5 * (normal_before - normal_strain)
                 } else {
                     0.0
-                } + spring_energy(tau_c, constants.shear_stiffness);
+                };
+                let shear_work = -0.5 * tau_c * ds;
                 energy.pore_strain += after;
-                energy.released += intact_strain - after;
+                energy.released += over_the_step - after - normal_work - shear_work;
             }
             return PoreResponse {
                 normal: elastic_normal.max(0.0),
                 shear: tau_c,
+                moment_shear: tau_c,
                 broke,
             };
         } else {
             if ENERGY {
                 energy.pore_strain += intact_strain;
+                energy.pore_shear_strain = strain.s;
             }
-            let (normal, shear) = if DASHPOT {
+            let (fn_, fs) = if DASHPOT {
                 let fn_ = constants.normal_damping * geometry.approach * rate;
                 let fs = constants.shear_damping * geometry.slip * rate;
                 if ENERGY {
                     energy.dashpot(fn_, fs, geometry.approach, geometry.slip);
                 }
-                (elastic_normal + fn_, elastic_shear + fs)
+                (fn_, fs)
             } else {
-                (elastic_normal, elastic_shear)
+                (0.0, 0.0)
             };
             return PoreResponse {
-                normal,
-                shear,
+                normal: elastic_normal + fn_,
+                shear: elastic_shear * strain.on_centres + fs,
+                moment_shear: elastic_shear * strain.on_moments + fs,
                 broke,
             };
         }
     }
     // State 2: compression only, friction under compression (2.4.2).
     if elastic_normal <= 0.0 {
-        if ENERGY {
-            energy.friction += spring_energy(*cracked_shear, constants.shear_stiffness);
+        if ENERGY && constants.shear_stiffness > 0.0 {
+            // as an element contact that opens: its held strain and its last force's work over
+            // the half step after it are lost
+            energy.friction += spring_energy(*cracked_shear, constants.shear_stiffness)
+                + 0.5 * *cracked_shear * geometry.slip;
         }
         *cracked_shear = 0.0;
         return PoreResponse {
             normal: 0.0,
             shear: 0.0,
+            moment_shear: 0.0,
             broke,
         };
     }
@@ -222,6 +315,7 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
     PoreResponse {
         normal,
         shear,
+        moment_shear: shear,
         broke,
     }
 }
@@ -247,6 +341,7 @@ mod tests {
         critical_strain: 1.1,
         cohesion: 1e5,
         friction: 0.5,
+        shear_law: PoreShear::Conservative,
     };
 
     fn at(distance: f64) -> PairGeometry {
@@ -255,7 +350,13 @@ mod tests {
 
     /// One step of a spring of rest length 2 m under `P` at dt = 1e-4 s.
     fn step(g: &PairGeometry, offset: f64, s: &mut PoreState, h: &mut f64) -> PoreResponse {
-        pore_spring::<false, false>(g, 2.0, offset, &P, 1e4, s, h, &mut PairEnergy::default())
+        let strain = ShearStrain {
+            s: offset,
+            on_centres: 2.0 / g.distance,
+            on_moments: 1.0,
+        };
+        let mut e = PairEnergy::default();
+        pore_spring::<false, false>(g, 2.0, &strain, &P, 1e4, s, h, &mut e, (f64::NAN, f64::NAN))
     }
 
     #[test]
@@ -278,6 +379,32 @@ mod tests {
         assert_eq!(cause, BreakCause::Shear);
         assert!((fpn - 1e6).abs() < 1e-6 && (fps - 7e5).abs() < 1e-6);
         assert!((r.shear - 6e5).abs() < 1e-6);
+        assert_eq!(
+            r.moment_shear, r.shear,
+            "cracked: friction acts alike on both"
+        );
+    }
+
+    #[test]
+    fn an_intact_spring_pushes_the_centres_by_l_over_r_and_turns_by_its_lever() {
+        let (mut s, mut h) = (PoreState::Intact, 0.0);
+        let r = step(&at(2.05), 1e-3, &mut s, &mut h);
+        assert!((r.shear - 1e5 * 2.0 / 2.05).abs() < 1e-6);
+        assert!((r.moment_shear - 1e5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_conservative_strain_is_minus_l_theta_and_ignores_a_rigid_rotation() {
+        // a bond of L = 2 set along +x between discs of radii 0.5 and 0.7, turned by 0.5 rad
+        let theta: f64 = 0.5;
+        let g = PairGeometry::new(2.0 * theta.cos(), 2.0 * theta.sin(), 0.0, 0.0, 0.0);
+        let turned = shear_strain(&g, 2.0, 0.0, 2.0, 0.0, 1.2, PoreShear::Conservative);
+        assert!((turned.s + 2.0 * theta).abs() < 1e-15);
+        // both discs turned with the bond: a rigid rotation, no strain
+        let rigid = shear_strain(&g, 2.0, 0.0, 2.0, 1.2 * theta, 1.2, PoreShear::Conservative);
+        assert!(rigid.s.abs() < 1e-15, "{}", rigid.s);
+        let literal = shear_strain(&g, 2.0, 0.0, 2.0, 0.0, 1.2, PoreShear::PaperLiteral);
+        assert!((literal.s + 2.0 * theta.sin()).abs() < 1e-15);
     }
 
     #[test]

@@ -326,6 +326,12 @@ impl Simulation {
         self.config.effects = effects;
     }
 
+    /// After element positions were set by hand (a uniform strain, say): the neighbour list
+    /// is rebuilt before the next pair pass.
+    pub fn positions_changed(&mut self) {
+        self.needs_rebuild = true;
+    }
+
     /// After elements or pore springs were added: new bonded lists, packed rest data and a
     /// neighbour rebuild before the next pair pass.
     fn restructure(&mut self) {
@@ -392,6 +398,7 @@ impl Simulation {
             divisions: self.materials.len(),
             rate: 1.0 / self.config.dt,
             step: self.step,
+            ledger_continues: self.ledger.as_ref().is_some_and(|l| l.steps > 0),
         };
         let pores = &mut self.pore_springs;
         report.breaks = dispatch!(bond_pass [];

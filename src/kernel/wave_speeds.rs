@@ -68,6 +68,7 @@ impl Material {
             critical_strain: strength.critical_strain,
             cohesion: strength.cohesion,
             friction: strength.friction,
+            pore_shear: Default::default(),
         }
     }
 }

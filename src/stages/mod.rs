@@ -80,6 +80,7 @@ pub static REGISTRY: &[StageKind] = &[
     fault::rupture::KIND,
     fault::second_crack::KIND,
     fault::crack_swarm::KIND,
+    fault::wave_speed::KIND,
     report::KIND,
     crust::compress::KIND,
     crust::shear_box::KIND,

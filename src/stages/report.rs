@@ -102,9 +102,14 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             label: case.label.clone(),
             velocity: number(s, "rupture_velocity_m_per_s"),
             over_vp: number(s, "vr_over_vp"),
+            over_measured_p: number(s, "vr_over_measured_p_compression"),
+            over_measured_p_tension: number(s, "vr_over_measured_p_tension"),
             error: number(s, "rupture_velocity_relative_error"),
+            outcome: text(s, "outcome"),
             arrested: text(s, "arrested"),
             arrest_x: number(s, "arrest_x_m"),
+            front_x: number(s, "front_x_m"),
+            end_distance: number(s, "end_distance_m"),
             tension: number(s, "tension_cracks"),
             shear: number(s, "shear_cracks"),
             notes,
@@ -130,31 +135,42 @@ fn cell(v: f64, digits: usize) -> String {
     }
 }
 
+/// A rupture's outcome in words, with where its front got to.
+fn outcome_cell(r: &CaseRow) -> String {
+    match r.outcome.as_str() {
+        "reached_end" => "reached the end".into(),
+        "end_effect" => format!(
+            "end effect: stopped {} m short of the end",
+            cell(r.end_distance, 0)
+        ),
+        "arrested" => format!("arrested at x = {} m", cell(r.arrest_x, 0)),
+        "time_limit" => format!(
+            "TIME LIMIT: still cracking at x = {} m when the duration ended",
+            cell(r.front_x, 0)
+        ),
+        "" => "-".into(),
+        other => other.into(),
+    }
+}
+
 fn markdown(title: &str, rows: &[CaseRow]) -> String {
     let mut out = format!("# {title}\n\n");
     out.push_str(
-        "| case | stage | Vr (km/s) | Vr/Vp | fit rel. error | arrested (x, m) | tension / shear cracks | paper Vr (km/s) | paper | notes |\n",
+        "| case | stage | Vr (km/s) | Vr/Vp | Vr/measured P, compression / tension | fit rel. error | outcome | tension / shear cracks | paper Vr (km/s) | paper | notes |\n",
     );
-    out.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    out.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
-        let arrested = if r.arrested == "yes" {
-            format!("yes ({})", cell(r.arrest_x, 0))
-        } else {
-            r.arrested.clone()
-        };
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} / {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} / {} | {} | {} | {} / {} | {} | {} | {} |",
             r.label,
             r.stage,
             cell(r.velocity / 1e3, 2),
             cell(r.over_vp, 2),
+            cell(r.over_measured_p, 2),
+            cell(r.over_measured_p_tension, 2),
             cell(r.error, 3),
-            if r.arrested.is_empty() {
-                "-".into()
-            } else {
-                arrested
-            },
+            outcome_cell(r),
             cell(r.tension, 0),
             cell(r.shear, 0),
             cell(r.paper_velocity / 1e3, 2),

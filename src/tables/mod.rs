@@ -15,6 +15,7 @@ pub mod parquet;
 pub mod series;
 pub mod state;
 pub mod summary;
+pub mod waves;
 
 use std::sync::Arc;
 

@@ -126,12 +126,22 @@ pub struct CaseRow {
     pub velocity: f64,
     /// Vr/Vp.
     pub over_vp: f64,
+    /// Vr over the measured P-wave speed in compression.
+    pub over_measured_p: f64,
+    /// Vr over the measured P-wave speed in tension.
+    pub over_measured_p_tension: f64,
     /// The fit's relative error.
     pub error: f64,
+    /// `reached_end`, `end_effect`, `arrested`, `time_limit` or empty (not a rupture).
+    pub outcome: String,
     /// `yes`, `no` or empty.
     pub arrested: String,
     /// Where it arrested, m.
     pub arrest_x: f64,
+    /// Where the front got to, m.
+    pub front_x: f64,
+    /// How far short of the last breakable pore springs it stopped, m.
+    pub end_distance: f64,
     /// Tension cracks.
     pub tension: f64,
     /// Shear cracks.
@@ -152,9 +162,17 @@ pub fn cases_table(rows: &[CaseRow]) -> Table {
         .strings("label", rows.iter().map(|r| r.label.as_str()))
         .f64s("rupture_velocity_m_per_s", f(|r| r.velocity))
         .f64s("vr_over_vp", f(|r| r.over_vp))
+        .f64s("vr_over_measured_p_compression", f(|r| r.over_measured_p))
+        .f64s(
+            "vr_over_measured_p_tension",
+            f(|r| r.over_measured_p_tension),
+        )
         .f64s("relative_error", f(|r| r.error))
+        .strings("outcome", rows.iter().map(|r| r.outcome.as_str()))
         .strings("arrested", rows.iter().map(|r| r.arrested.as_str()))
         .f64s("arrest_x_m", f(|r| r.arrest_x))
+        .f64s("front_x_m", f(|r| r.front_x))
+        .f64s("end_distance_m", f(|r| r.end_distance))
         .f64s("tension_cracks", f(|r| r.tension))
         .f64s("shear_cracks", f(|r| r.shear))
         .strings("notes", rows.iter().map(|r| r.notes.as_str()))

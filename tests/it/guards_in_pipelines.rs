@@ -154,3 +154,51 @@ fn a_pipeline_can_turn_the_ledger_off_and_the_model_moves_the_same() {
             .is_some()
     );
 }
+
+#[test]
+fn a_guard_names_the_limit_that_relaxes_it_and_that_limit_relaxes_it() {
+    let p = Project::new("guard-relax");
+    p.write("pipelines/hard.yaml", &pipeline(5.0, -200.0, 1.0e4));
+    let r = p.run(&["run", "pipelines/hard.yaml"]);
+    assert_eq!(r.code, 1, "{}", r.describe());
+    assert!(
+        r.stderr
+            .contains("`guards: {step_fraction: ...}` in the stage")
+            && r.stderr.contains("relaxes it (now 0.1)"),
+        "{}",
+        r.describe()
+    );
+    // 20% of the radius per step passes a limit of 30%: that guard no longer stops it
+    let relaxed = pipeline(5.0, -200.0, 1.0e4).replace(
+        "    rate: 10000\n",
+        "    rate: 10000\n    guards: {step_fraction: 0.3}\n",
+    );
+    assert_ne!(relaxed, pipeline(5.0, -200.0, 1.0e4), "the edit applies");
+    p.write("pipelines/hard.yaml", &relaxed);
+    let r = p.run(&["run", "pipelines/hard.yaml"]);
+    assert!(
+        !r.stderr.contains("guard 'step displacement'"),
+        "{}",
+        r.describe()
+    );
+}
+
+#[test]
+fn guard_limits_are_not_in_the_cache_key() {
+    let p = Project::new("guard-key");
+    let plain = pipeline(5.0, -0.05, 0.1);
+    p.write("pipelines/hard.yaml", &plain);
+    p.ok(&["run", "pipelines/hard.yaml"]);
+    let relaxed = plain.replace(
+        "    rate: 0.1\n",
+        "    rate: 0.1\n    guards: {energy_margin: 0.5, overlap_fraction: 0.8}\n",
+    );
+    assert_ne!(relaxed, plain, "the edit applies");
+    p.write("pipelines/hard.yaml", &relaxed);
+    let r = p.ok(&["run", "pipelines/hard.yaml"]);
+    assert!(
+        r.stdout.contains("press") && !r.stdout.contains(" ran "),
+        "{}",
+        r.describe()
+    );
+}

@@ -1,12 +1,14 @@
 //! Invariants over random small scenes (proptest, shrinking to the smallest failing scene):
 //! with no supports and no damping, linear momentum is conserved to 1e-12 relative, and with
 //! central forces only, angular momentum to 1e-10; pair forces are exactly opposite; the stored
-//! energy never rises above what was there plus the work put in (pore shear aside, see below).
+//! energy never rises above what was there plus the work put in, pore shear included.
 //!
-//! Angular momentum needs central forces: the paper's moments M = r_i f_s (2.2.13c) put the
-//! tangential force's lever arm at the radius, not at the contact point, so a tangential force
-//! on an overlapping (or stretched) pair has a net torque (R - r_i - r_j) f_s. We keep the
-//! paper's moments; the angular-momentum invariant is checked where it holds exactly.
+//! Angular momentum needs forces without a net torque: the element contact's moments
+//! M = r_i f_s (2.2.13c) put the tangential force's lever arm at the radius, not at the
+//! contact point, so a tangential force on an overlapping pair has a net torque
+//! (R - r_i - r_j) f_s, and a cracked pore spring's friction likewise. We keep the paper's
+//! moments there; the angular-momentum invariant is checked with element contacts without
+//! friction and intact pore springs, whose conservative shear law has no net torque.
 
 use crate::scenes::*;
 use edem_pipe::kernel::*;
@@ -21,6 +23,8 @@ struct RandomScene {
     friction: bool,
     dashpots: bool,
     pore_shear: bool,
+    /// Pore springs that never crack (so that their shear stays the intact law).
+    unbreakable: bool,
 }
 
 fn scene(max: usize, with_supports: bool) -> impl Strategy<Value = RandomScene> {
@@ -50,6 +54,7 @@ fn scene(max: usize, with_supports: bool) -> impl Strategy<Value = RandomScene> 
                 friction,
                 dashpots,
                 pore_shear,
+                unbreakable: false,
             },
         )
 }
@@ -58,8 +63,8 @@ impl RandomScene {
     fn material(&self) -> Material {
         let mut m = material(1000.0, 1e7, 1e7);
         m.pore_shear_stiffness = if self.pore_shear { 5e6 } else { 0.0 };
-        m.critical_strain = 1.05;
-        m.cohesion = 1e5;
+        m.critical_strain = if self.unbreakable { 100.0 } else { 1.05 };
+        m.cohesion = if self.unbreakable { 1e30 } else { 1e5 };
         if self.dashpots {
             m.element_normal_damping = 2e4;
             m.element_shear_damping = 1e4;
@@ -145,10 +150,10 @@ proptest! {
     }
 
     #[test]
-    fn central_forces_conserve_angular_momentum(mut s in scene(10, false)) {
+    fn forces_without_a_net_torque_conserve_angular_momentum(mut s in scene(10, false)) {
         s.dashpots = false;
         s.friction = false;
-        s.pore_shear = false;
+        s.unbreakable = true;
         let mut sim = s.build(0.2, false);
         let (l0, scale) = angular_momentum(&sim);
         for _ in 0..400 {
@@ -186,11 +191,7 @@ proptest! {
     }
 
     #[test]
-    fn stored_energy_never_rises_above_what_was_there_plus_the_work_put_in(mut s in scene(8, true)) {
-        // The pore spring's shear force (2.5.3) is the gradient of 1/2 k_ps c_s'^2 only to first
-        // order in the turn of the pair: a pair dragged through large rotations gains energy
-        // from it (README, "Numerical stability"). The invariant is for the other forces.
-        s.pore_shear = false;
+    fn stored_energy_never_rises_above_what_was_there_plus_the_work_put_in(s in scene(8, true)) {
         // dt at 0.02 of the bound: omega*dt <= 0.04
         let mut sim = s.build(0.02, true);
         let mut worst = f64::MIN;

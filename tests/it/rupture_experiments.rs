@@ -32,8 +32,14 @@ fn the_standard_case_crosses_the_whole_fault_at_a_steady_sub_p_speed() {
     let vr = number(&s, "rupture_velocity_m_per_s");
     assert!(number(&s, "rupture_velocity_relative_error") < 0.05);
     assert!(number(&s, "fit_points") >= 100.0);
-    // the tool classifies the speed against the lattice's waves; here below P
-    assert_eq!(text(&s, "regime"), "between the shear- and P-wave speeds");
+    // the tool classifies the speed against the lattice's waves; here below P (measured), but
+    // above the measured P speed in tension, the speed of the pore springs alone
+    assert_eq!(
+        text(&s, "regime"),
+        "between the shear- and P-wave speeds, faster than the measured tensile P-wave speed"
+    );
+    assert!(vr < number(&s, "measured_p_compression_m_per_s"));
+    assert!(vr > number(&s, "measured_p_tension_m_per_s"));
     assert!(vr < number(&s, "lattice_p_compression_m_per_s"));
     assert!(vr > number(&s, "lattice_s_compression_m_per_s"));
     // cracks by tension, as the paper attributes its speed to (C = 5e9 N is above the demand)
@@ -84,6 +90,21 @@ fn the_default_reading_slows_at_110_and_arrests_at_the_barrier_from_120() {
         assert_eq!(text(&s, "arrested"), "yes", "{stage}");
         let x = number(&s, "arrest_x_m");
         assert!((700.0..850.0).contains(&x), "{stage} arrested at {x} m");
+    }
+}
+
+#[test]
+fn the_110_barrier_is_not_called_an_arrest_it_crosses_the_barrier_to_the_end() {
+    // the paper-literal law stopped it 20 m from the end columns, and that was called an arrest
+    let s = summary("barrier-110");
+    assert_eq!(text(&s, "stopped"), "no crack for quiet_time");
+    assert_eq!(text(&s, "outcome"), "reached_end");
+    assert_eq!(text(&s, "arrested"), "no");
+    assert!(number(&s, "end_distance_m") <= number(&s, "reached_within_m"));
+    for stage in ["barrier-120", "barrier-130", "barrier-random"] {
+        let s = summary(stage);
+        assert_eq!(text(&s, "outcome"), "arrested", "{stage}");
+        assert!(number(&s, "end_distance_m") > number(&s, "end_zone_m"));
     }
 }
 

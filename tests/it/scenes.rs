@@ -20,6 +20,7 @@ pub fn material(mass: f64, k_en: f64, k_pn: f64) -> Material {
         critical_strain: 1.5,
         cohesion: 1e30,
         friction: 0.5,
+        pore_shear: PoreShear::Conservative,
     }
 }
 

@@ -191,6 +191,16 @@ pub fn paper() -> &'static Project {
     })
 }
 
+/// The summary table of stage `stage` of the shared paper run.
+pub fn paper_summary(stage: &str) -> edem_pipe::tables::Table {
+    let path = paper()
+        .dir
+        .join(format!("results/paper/{stage}/summary.parquet"));
+    let batch = edem_pipe::tables::read_parquet(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    edem_pipe::tables::Table::new("summary", batch)
+}
+
 /// A project whose cache starts as a copy of the shared paper run's (for a test that edits the
 /// paper pipeline and looks at what reruns).
 pub fn from_paper(name: &str) -> Project {

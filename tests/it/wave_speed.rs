@@ -46,3 +46,37 @@ fn bonded_chain_carries_the_longitudinal_wave_at_d_sqrt_k_over_m() {
         "wave speed {measured} m/s, expected {expected} m/s"
     );
 }
+
+/// The section-6 lattice as a medium (pipelines/paper.yaml's `fault-waves`: every row bonded,
+/// supports released, no dashpots): a velocity step's centre crosses the stations at the
+/// long-wave speeds d*sqrt((k_en + k_pn)/m) = 3,050 m/s in compression and d*sqrt(k_pn/m) =
+/// 3,050/sqrt(2) m/s in tension, to 2%.
+#[test]
+fn the_fault_lattice_carries_p_at_3050_m_per_s_in_compression_and_over_root_two_in_tension() {
+    use edem_pipe::tables::summary::{number, text};
+    let s = crate::support::paper_summary("fault-waves");
+    assert_eq!(text(&s, "dashpots"), "no");
+    assert_eq!(text(&s, "supports"), "free");
+    let (pc, pt) = (
+        number(&s, "p_compression_m_per_s"),
+        number(&s, "p_tension_m_per_s"),
+    );
+    eprintln!("measured P: {pc:.1} m/s in compression, {pt:.1} m/s in tension");
+    assert!(
+        (pc / 3050.0 - 1.0).abs() < 0.02,
+        "P in compression {pc} m/s"
+    );
+    assert!(
+        (pt / (3050.0 / 2f64.sqrt()) - 1.0).abs() < 0.02,
+        "P in tension {pt} m/s"
+    );
+    for case in ["p_compression", "p_tension"] {
+        assert_eq!(number(&s, &format!("{case}_stations_reached")), 10.0);
+        assert!(number(&s, &format!("{case}_relative_error")) < 0.01);
+    }
+    // the ruptures divide by what was measured
+    let r = crate::support::paper_summary("standard");
+    let vr = number(&r, "rupture_velocity_m_per_s");
+    assert_eq!(number(&r, "measured_p_compression_m_per_s"), pc);
+    assert_eq!(number(&r, "vr_over_measured_p_compression"), vr / pc);
+}

@@ -32,7 +32,7 @@ pub fn parse_materials(
     };
     let mut names: Vec<&str> = Material::FIELDS.to_vec();
     names.extend(Material::SYMBOLS);
-    names.push("preset");
+    names.extend(["preset", "pore_shear"]);
     for (key, body) in map {
         let name = key_text(key);
         let at = |field: &str| key_position(text, &["materials", &name, field]).unwrap_or((0, 0));

@@ -19,8 +19,6 @@ pub struct FrontFigures {
     pub reach: f64,
     /// Time of the last advance, s after incitation.
     pub last_advance: f64,
-    /// Whether the front got within three spacings of the fault's far end.
-    pub reached_end: bool,
     /// Cracks that broke well behind the front.
     pub late: usize,
     /// Speeds over consecutive 50 m windows inside the barrier (or the whole fault).
@@ -53,9 +51,54 @@ pub fn front_figures(
         inside,
         reach: last.x,
         last_advance: last.time,
-        reached_end: last.x >= length - 3.0 * spacing,
         late: late_cracks(points, origin, 1.0, 3.0 * spacing, 10.0 * spacing),
         segments: segment_speeds(&advances, if barrier.is_some() { edge } else { 0.0 }, 50.0),
+    }
+}
+
+/// What a rupture did, in the order it is decided.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// The front reached the last breakable pore springs before the end columns (within
+    /// `REACHED_SPACINGS` element spacings of them).
+    ReachedEnd,
+    /// Still cracking when `limits.duration` ended: the run was too short to tell.
+    TimeLimit,
+    /// It stopped (no crack for `limits.quiet_time`) within `end_zone` of the last breakable
+    /// pore springs: the driven end columns, not the fault, decided where.
+    EndEffect,
+    /// It stopped (no crack for `limits.quiet_time`) inside the model, away from the ends.
+    Arrested,
+}
+
+/// Within this many element spacings of the last breakable pore springs the front has
+/// reached the end.
+pub const REACHED_SPACINGS: f64 = 2.0;
+
+impl Outcome {
+    /// Decides the outcome from how far the front stopped from the last breakable pore
+    /// springs (`end_distance`, m), the zone next to the end columns (`end_zone`, m) and
+    /// whether the duration ended the run.
+    pub fn of(end_distance: f64, spacing: f64, end_zone: f64, duration_ended: bool) -> Outcome {
+        if end_distance <= REACHED_SPACINGS * spacing {
+            Outcome::ReachedEnd
+        } else if duration_ended {
+            Outcome::TimeLimit
+        } else if end_distance <= end_zone {
+            Outcome::EndEffect
+        } else {
+            Outcome::Arrested
+        }
+    }
+
+    /// Its name in the tables: `reached_end`, `time_limit`, `end_effect`, `arrested`.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Outcome::ReachedEnd => "reached_end",
+            Outcome::TimeLimit => "time_limit",
+            Outcome::EndEffect => "end_effect",
+            Outcome::Arrested => "arrested",
+        }
     }
 }
 
@@ -90,4 +133,24 @@ pub fn front_table(points: &[CrackPoint], origin: f64, spacing: f64) -> Table {
     let advances = front_advances(points, origin, 1.0, 3.0 * spacing);
     let rows: Vec<(f64, f64)> = advances.iter().map(|a| (a.time, a.x)).collect();
     rupture_front_table(&rows, origin)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Outcome;
+
+    #[test]
+    fn the_outcome_is_decided_by_the_distance_to_the_end_then_by_why_it_stopped() {
+        let (spacing, zone) = (5.0, 50.0);
+        // at the end, whatever stopped it
+        assert_eq!(Outcome::of(0.0, spacing, zone, false), Outcome::ReachedEnd);
+        assert_eq!(Outcome::of(10.0, spacing, zone, true), Outcome::ReachedEnd);
+        // short of it with the clock run out: too short a run to tell, near the end or not
+        assert_eq!(Outcome::of(10.1, spacing, zone, true), Outcome::TimeLimit);
+        assert_eq!(Outcome::of(800.0, spacing, zone, true), Outcome::TimeLimit);
+        // quiet near the end columns, then inside the model
+        assert_eq!(Outcome::of(20.0, spacing, zone, false), Outcome::EndEffect);
+        assert_eq!(Outcome::of(50.0, spacing, zone, false), Outcome::EndEffect);
+        assert_eq!(Outcome::of(50.1, spacing, zone, false), Outcome::Arrested);
+    }
 }

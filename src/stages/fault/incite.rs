@@ -134,6 +134,9 @@ impl RunLimits {
     }
 }
 
+/// `RunLog::stopped` when `limits.duration` ended the run.
+pub const DURATION_REACHED: &str = "duration reached";
+
 /// What a run of spreading cracks logged.
 pub struct RunLog {
     /// Every crack, in (step, pore spring) order.
@@ -160,7 +163,7 @@ pub fn run_cracking(
     let mut forces = ForceSeries::new(names);
     let mut cracks = Vec::new();
     let mut last_crack = 0;
-    let mut stopped = "duration reached";
+    let mut stopped = DURATION_REACHED;
     let record = |scene: &Scene, forces: &mut ForceSeries| {
         let sums: Vec<(f64, f64)> = watch.iter().map(|g| scene.sim.reaction(g)).collect();
         forces.push(scene.sim.time, scene.sim.step, &sums);

@@ -8,16 +8,17 @@
 use serde::{Deserialize, Serialize};
 
 use super::barrier::BarrierParams;
-use super::front::{FrontFigures, alternations, crack_points, front_figures, front_table};
-use super::incite::{RunLimits, Site, run_cracking};
-use crate::analysis::lattice_waves::{LatticeWaves, lattice_waves};
-use crate::analysis::rupture_front::{LineFit, regime};
-
+use super::front::{crack_points, front_figures, front_table};
+use super::incite::{DURATION_REACHED, RunLimits, Site, run_cracking};
+use super::rupture_figures::{End, MeasuredWaves, front_speed_figures, outcome_figures};
+use crate::analysis::lattice_waves::lattice_waves;
+use crate::kernel::PoreState;
 use crate::stages::params::{StageParams, parse_dynamic, positive};
 use crate::stages::shared::scene::{Scene, crack_figures};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::events::cracks_table;
 use crate::tables::summary::Figures;
+use crate::tables::waves::measured_speed;
 
 /// Parameters of a `rupture` stage.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -37,6 +38,10 @@ pub struct RuptureParams {
     /// Spacing of the bottom support elements whose reactions are logged, m (default 150).
     #[serde(default = "watch_spacing")]
     pub watch_spacing: f64,
+    /// A front that stops within this distance of the last breakable pore springs before the
+    /// end columns is an end effect, not an arrest, m (default: ten element spacings).
+    #[serde(default)]
+    pub end_zone: Option<f64>,
 }
 
 fn watch_spacing() -> f64 {
@@ -51,6 +56,9 @@ impl StageParams for RuptureParams {
         }
         self.limits.check("limits")?;
         positive("watch_spacing", self.watch_spacing)?;
+        if let Some(z) = self.end_zone {
+            positive("end_zone", z)?;
+        }
         if let Some([a, b]) = self.fit
             && !(a.is_finite() && b.is_finite() && a < b)
         {
@@ -75,19 +83,28 @@ pub const KIND: StageKind = StageKind {
         "forces",
         "summary"
     ),
-    fields: &["incite", "barrier", "limits", "fit", "watch_spacing"],
+    fields: &[
+        "incite",
+        "barrier",
+        "limits",
+        "fit",
+        "watch_spacing",
+        "end_zone",
+    ],
     dynamic: true,
     parse: parse_dynamic::<RuptureParams>,
     run,
 };
 
-/// A fault model's extent along x, its element spacing (the mean rest length) and the mean
-/// mass of its inner elements.
+/// A fault model's extent along x, its element spacing (the mean rest length), the mean
+/// mass of its inner elements and the x of its last breakable pore spring (the farthest
+/// intact one with an inner element, at its midpoint).
 struct Fault {
     x_min: f64,
     x_max: f64,
     spacing: f64,
     mass: f64,
+    last_breakable: f64,
 }
 
 fn fault(scene: &Scene) -> Fault {
@@ -100,11 +117,21 @@ fn fault(scene: &Scene) -> Fault {
     let inner: Vec<usize> = (0..e.len())
         .filter(|&i| !e.motion[i].is_support())
         .collect();
+    let p = &scene.sim.pore_springs;
+    let last_breakable = (0..p.len())
+        .filter(|&k| p.state[k] == PoreState::Intact)
+        .filter(|&k| {
+            let (i, j) = (p.i[k] as usize, p.j[k] as usize);
+            !(e.motion[i].is_support() && e.motion[j].is_support())
+        })
+        .map(|k| 0.5 * (e.x[p.i[k] as usize] + e.x[p.j[k] as usize]))
+        .fold(f64::NEG_INFINITY, f64::max);
     Fault {
         x_min,
         x_max,
         spacing: scene.spacing(),
         mass: inner.iter().map(|&i| e.mass[i]).sum::<f64>() / inner.len().max(1) as f64,
+        last_breakable,
     }
 }
 
@@ -161,6 +188,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         x_max,
         spacing,
         mass,
+        last_breakable,
     } = fault(&scene);
     let mut in_barrier = 0;
     if let Some(b) = &p.barrier {
@@ -189,6 +217,13 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let barrier_start = p.barrier.as_ref().map(|b| b.start);
     let front = front_figures(&points, origin, x_max, spacing, barrier_start, p.fit);
     let waves = lattice_waves(&material, spacing, mass);
+    let measured = input
+        .upstream_table("wave_speeds")
+        .ok()
+        .map(|t| MeasuredWaves {
+            p_compression: measured_speed(t, "p_compression"),
+            p_tension: measured_speed(t, "p_tension"),
+        });
     let mut f = Figures::new();
     f.count(
         "incited_pore_springs",
@@ -217,8 +252,21 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     ] {
         f.key_of(name, template);
     }
-    front_speed_figures(&mut f, &front, p.barrier.is_some(), &material, &waves);
-    outcome_figures(&mut f, &front, origin);
+    front_speed_figures(
+        &mut f,
+        &front,
+        p.barrier.is_some(),
+        &material,
+        &waves,
+        measured.as_ref(),
+    );
+    let end = End {
+        last_breakable,
+        spacing,
+        zone: p.end_zone.unwrap_or(10.0 * spacing),
+        duration_ended: log.stopped == DURATION_REACHED,
+    };
+    outcome_figures(&mut f, &front, origin, &end);
     base_figures(&mut f, &log.forces.fx[0]);
     f.number(
         "run_time_s",
@@ -245,155 +293,4 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     tables.push(front_table(&points, origin, spacing));
     tables.push(log.forces.to_table());
     Ok(StageOutput::new(tables, f))
-}
-
-/// The rupture velocity and the wave speeds it is compared with.
-fn front_speed_figures(
-    f: &mut Figures,
-    front: &FrontFigures,
-    barrier: bool,
-    material: &crate::kernel::Material,
-    waves: &LatticeWaves,
-) {
-    // with a barrier the headline is the speed inside it (none if the front arrested first)
-    let headline = if barrier { front.inside } else { front.before };
-    let vr = headline.map(|h| h.slope).unwrap_or(f64::NAN);
-    let vp = material.p_wave_speed();
-    let fit =
-        |h: Option<LineFit>, pick: fn(&LineFit) -> f64| h.as_ref().map(pick).unwrap_or(f64::NAN);
-    f.number(
-        "rupture_velocity_m_per_s",
-        vr,
-        "m/s",
-        "Vr: the least-squares slope of the front over its steady part (inside the barrier if there is one)",
-    )
-    .key("Vr {}");
-    f.number(
-        "rupture_velocity_relative_error",
-        fit(headline, LineFit::relative_error),
-        "1",
-        "the slope's standard error over the slope: how regular the front is, not how close Vr is to its dt -> 0 limit",
-    );
-    f.number(
-        "vr_over_vp",
-        vr / vp,
-        "1",
-        "Vr over the nominal P-wave speed (3.1.2a)",
-    )
-    .key("{} Vp")
-    .digits(2);
-    f.number(
-        "vr_over_lattice_p_tension",
-        vr / waves.p_tension,
-        "1",
-        "Vr over the lattice's P-wave speed in tension (pore springs only)",
-    );
-    f.number(
-        "velocity_before_barrier_m_per_s",
-        fit(front.before, |h| h.slope),
-        "m/s",
-        "the front's speed before the barrier (the whole fault without one)",
-    );
-    f.number(
-        "velocity_in_barrier_m_per_s",
-        fit(front.inside, |h| h.slope),
-        "m/s",
-        "the front's speed inside the barrier",
-    );
-    f.count(
-        "fit_points",
-        headline.map(|h| h.points).unwrap_or(0),
-        "front advances the velocity fit used",
-    );
-    f.text(
-        "regime",
-        regime(vr, waves.s_compression, waves.p_compression),
-        "sub-Rayleigh, intersonic or supersonic against the lattice's wave speeds",
-    );
-    wave_figures(f, material, waves);
-}
-
-/// The wave speeds a rupture velocity is compared with: the nominal Vp and the lattice's.
-fn wave_figures(f: &mut Figures, material: &crate::kernel::Material, waves: &LatticeWaves) {
-    let vp = material.p_wave_speed();
-    f.number(
-        "nominal_vp_m_per_s",
-        vp,
-        "m/s",
-        "Vp the material's constants imply (3.1.2a)",
-    );
-    f.number(
-        "lattice_p_compression_m_per_s",
-        waves.p_compression,
-        "m/s",
-        "P-wave speed of the lattice in compression (element and pore springs)",
-    );
-    f.number(
-        "lattice_p_tension_m_per_s",
-        waves.p_tension,
-        "m/s",
-        "P-wave speed of the lattice in tension (pore springs only)",
-    );
-    f.number(
-        "lattice_s_compression_m_per_s",
-        waves.s_compression,
-        "m/s",
-        "S-wave speed of the lattice in compression",
-    );
-    f.number(
-        "lattice_s_tension_m_per_s",
-        waves.s_tension,
-        "m/s",
-        "S-wave speed of the lattice in tension",
-    );
-}
-
-/// Whether the front reached the fault's end or arrested, and how it moved on the way.
-fn outcome_figures(f: &mut Figures, front: &FrontFigures, origin: f64) {
-    let arrested = !front.reached_end;
-    f.yes_no(
-        "reached_end",
-        front.reached_end,
-        "whether the front got within three spacings of the fault's far end",
-    )
-    .key("reached the end: {}");
-    f.yes_no(
-        "arrested",
-        arrested,
-        "whether the front stopped before the far end",
-    );
-    f.number(
-        "front_reach_m",
-        front.reach,
-        "m",
-        "the farthest advance from the incitation",
-    );
-    f.number(
-        "arrest_x_m",
-        if arrested {
-            origin + front.reach
-        } else {
-            f64::NAN
-        },
-        "m",
-        "where the front stopped (NaN if it reached the end)",
-    )
-    .key("arrested at x = {}");
-    f.number(
-        "last_advance_s",
-        front.last_advance,
-        "s",
-        "time of the front's last advance after incitation",
-    );
-    f.count(
-        "late_cracks",
-        front.late,
-        "cracks that broke well behind the front",
-    );
-    let speeds: Vec<f64> = front.segments.iter().map(|s| s.1).collect();
-    f.count(
-        "speed_alternations",
-        alternations(&speeds),
-        "how often the speed over 50 m windows crosses its median: the zigzag of 6.3.2.2",
-    );
 }

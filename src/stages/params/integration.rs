@@ -26,9 +26,28 @@ pub struct Integration {
     #[serde(default)]
     pub energy_ledger: Option<bool>,
     /// Limits of the runtime guards (default: the pipeline's, else the kernel's
-    /// [`GuardLimits::default`]); each limit may be given alone.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// [`GuardLimits::default`]); each limit may be given alone. A limit never changes a result
+    /// it lets through, so the thresholds stay out of the canonical form (the cache key); only
+    /// `every` enters it, since the worst energy balance is sampled at the checks.
+    #[serde(
+        default,
+        skip_serializing_if = "keyless_guards",
+        serialize_with = "keyed_guards"
+    )]
     pub guards: Option<GuardParams>,
+}
+
+/// Whether the guards have nothing that enters the cache key.
+fn keyless_guards(g: &Option<GuardParams>) -> bool {
+    g.is_none_or(|g| g.every.is_none())
+}
+
+/// The part of the guards that enters the cache key: `every`.
+fn keyed_guards<S: Serializer>(g: &Option<GuardParams>, s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut map = s.serialize_map(Some(1))?;
+    map.serialize_entry("every", &g.and_then(|g| g.every))?;
+    map.end()
 }
 
 /// The integrator, by the name pipeline files use.
@@ -310,6 +329,40 @@ mod tests {
         assert_eq!(
             serde_json::to_value(&stage).unwrap(),
             serde_json::json!({"dt": 1e-4, "integrator": "verlet", "energy_ledger": true})
+        );
+    }
+
+    #[test]
+    fn guard_thresholds_stay_out_of_the_cache_key_and_every_enters_it() {
+        let base = serde_json::json!({"dt": 1e-4, "integrator": "verlet", "energy_ledger": true});
+        let with = |g: GuardParams| {
+            let mut stage = Integration {
+                guards: Some(g),
+                ..Integration::default()
+            };
+            stage
+                .resolve(&Integration {
+                    dt: Some(1e-4),
+                    ..Integration::default()
+                })
+                .unwrap();
+            serde_json::to_value(&stage).unwrap()
+        };
+        let relaxed = GuardParams {
+            overlap_fraction: Some(0.9),
+            step_fraction: Some(0.3),
+            energy_margin: Some(0.5),
+            ..GuardParams::default()
+        };
+        assert_eq!(with(relaxed), base);
+        let mut sampled = base.clone();
+        sampled["guards"] = serde_json::json!({"every": 64});
+        assert_eq!(
+            with(GuardParams {
+                every: Some(64),
+                ..relaxed
+            }),
+            sampled
         );
     }
 }

@@ -10,7 +10,7 @@ use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::ParamError;
-use crate::kernel::Material;
+use crate::kernel::{Material, PoreShear};
 use crate::words::suggestion;
 
 /// The presets a material can start from.
@@ -62,6 +62,29 @@ pub struct MaterialSpec {
     /// mu.
     #[serde(alias = "mu")]
     pub friction: Option<f64>,
+    /// The intact pore spring's shear law: `conservative` (default) or `paper-literal`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pore_shear: Option<PoreShearName>,
+}
+
+/// A pore-shear law by the name pipeline files use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PoreShearName {
+    /// The exact gradient of the shear energy (see [`PoreShear::Conservative`]).
+    Conservative,
+    /// The paper's (2.5.3) as first read (see [`PoreShear::PaperLiteral`]).
+    PaperLiteral,
+}
+
+impl PoreShearName {
+    /// The kernel's law.
+    pub fn law(self) -> PoreShear {
+        match self {
+            PoreShearName::Conservative => PoreShear::Conservative,
+            PoreShearName::PaperLiteral => PoreShear::PaperLiteral,
+        }
+    }
 }
 
 impl MaterialSpec {
@@ -108,7 +131,12 @@ impl MaterialSpec {
                 .or(base.map(|b| b.values()[k]))
                 .ok_or_else(|| ParamError::new(name, "missing: give it or start from a preset"))?;
         }
-        let m = Material::from_values(values);
+        let mut m = Material::from_values(values);
+        m.pore_shear = match (self.pore_shear, base) {
+            (Some(name), _) => name.law(),
+            (None, Some(b)) => b.pore_shear,
+            (None, None) => PoreShear::default(),
+        };
         m.validate().map_err(|e| {
             let message = format!(
                 "{} = {}: must be {}",
@@ -173,10 +201,11 @@ impl Serialize for MaterialParam {
             MaterialParam::Named(n) => s.serialize_str(n),
             MaterialParam::Inline(spec) => spec.serialize(s),
             MaterialParam::Resolved(m) => {
-                let mut map = s.serialize_map(Some(Material::FIELDS.len()))?;
+                let mut map = s.serialize_map(Some(Material::FIELDS.len() + 1))?;
                 for (name, value) in Material::FIELDS.iter().zip(m.values()) {
                     map.serialize_entry(name, &value)?;
                 }
+                map.serialize_entry("pore_shear", m.pore_shear.as_str())?;
                 map.end()
             }
         }

@@ -19,7 +19,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 pub use integration::{GuardParams, Integration, IntegratorName};
-pub use material::{MaterialParam, MaterialSpec};
+pub use material::{MaterialParam, MaterialSpec, PoreShearName};
 
 use crate::kernel::Material;
 

@@ -50,6 +50,27 @@ pub struct CriticalParams {
     /// The beta handed on when `beta` is not applied (default: the material's).
     #[serde(default)]
     pub beta_otherwise: Option<f64>,
+    /// How the critical values are found: `ramp` (default: lowered over time until the first
+    /// crack, as the paper does), `static` (the demand of the model at rest, read off at once:
+    /// its largest R/L and its largest shear excess over friction) or `both` (the ramp's values
+    /// are handed on; the summary shows the two side by side).
+    #[serde(default)]
+    pub method: Method,
+}
+
+/// How a `critical` stage finds its values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Lowered over time until the first crack (5.2, 6.2).
+    #[default]
+    Ramp,
+    /// The static demand of the model at rest. With `margin: 1` this is exactly at the edge:
+    /// the break tests are R >= beta*L and |f_ps| >= C + mu*f_pn, so the most loaded pore
+    /// spring cracks at the first step; a margin above 1 keeps the model intact.
+    Static,
+    /// Both; the ramp's values are handed on.
+    Both,
 }
 
 /// A critical parameter.
@@ -108,6 +129,7 @@ pub const KIND: StageKind = StageKind {
         "apply",
         "cohesion_otherwise",
         "beta_otherwise",
+        "method",
     ],
     dynamic: true,
     parse: parse_dynamic::<CriticalParams>,
@@ -191,7 +213,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let demand = fracture_demand(&scene.sim);
     let steps = (p.ramp_time / integration.dt()).ceil() as u64;
     let lowered = |which: Parameter, offset| -> Result<(f64, Vec<BreakEvent>, f64), StageError> {
-        if p.apply.contains(&which) {
+        if p.apply.contains(&which) && p.method != Method::Static {
             let l = if which == Parameter::Beta {
                 Lowered::Beta
             } else {
@@ -206,13 +228,18 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let (cohesion_cr, cohesion_first, cohesion_balance) = lowered(Parameter::Cohesion, steps)?;
     let division = p.division as usize;
     let mut m = scene.sim.materials()[division];
+    let (beta_from, cohesion_from) = if p.method == Method::Static {
+        (demand.largest_stretch, demand.shear_demand)
+    } else {
+        (beta_cr, cohesion_cr)
+    };
     m.critical_strain = if p.apply.contains(&Parameter::Beta) {
-        1.0 + p.margin * (beta_cr - 1.0)
+        1.0 + p.margin * (beta_from - 1.0)
     } else {
         p.beta_otherwise.unwrap_or(m.critical_strain)
     };
     m.cohesion = if p.apply.contains(&Parameter::Cohesion) {
-        p.margin * cohesion_cr
+        p.margin * cohesion_from
     } else {
         p.cohesion_otherwise.unwrap_or(m.cohesion)
     };
@@ -307,9 +334,27 @@ fn critical_figures(
     .key("C {}");
     f.text(
         "method",
-        "ramp over time from the state at rest",
-        "how the critical values were found",
+        match p.method {
+            Method::Ramp => "ramp over time from the state at rest",
+            Method::Static => "static demand of the state at rest",
+            Method::Both => "ramp over time from the state at rest, beside the static demand",
+        },
+        "how the critical values were found (the demand at rest is reported either way)",
     );
+    if p.method == Method::Both {
+        f.number(
+            "beta_ramp_over_static",
+            (found.beta_cr - 1.0) / (demand.largest_stretch - 1.0),
+            "1",
+            "(beta_cr - 1) of the ramp over (largest R/L - 1) at rest: 1 when the ramp meets the static demand",
+        );
+        f.number(
+            "cohesion_ramp_over_static",
+            found.cohesion_cr / demand.shear_demand,
+            "1",
+            "C_cr of the ramp over the largest shear excess at rest",
+        );
+    }
     f.number(
         "energy_balance_error_relative",
         found.balance,

@@ -2,6 +2,8 @@
 //! value of beta or C at which its first intact pore spring would crack at this instant. The
 //! `critical` stage reports it beside the values its ramps find.
 
+use crate::kernel::contact_law::PairGeometry;
+use crate::kernel::pore_law::shear_strain;
 use crate::kernel::{PoreState, Simulation};
 
 /// The largest pore-spring stretch R/L and the largest shear demand |f_ps| - mu*max(f_pn, 0)
@@ -27,10 +29,13 @@ pub fn fracture_demand(sim: &Simulation) -> Demand {
         } else {
             f64::INFINITY
         };
-        let (nx, nz) = (dx / r, dz / r);
+        // the shear displacement as the kernel's pore law measures it
+        let g = PairGeometry::new(dx, dz, 0.0, 0.0, 0.0);
         let rotation = e.radius[i] * e.phi[i] + e.radius[j] * e.phi[j] - p.rest_rotation[k];
-        let offset = -p.rest_dx[k] * nz + p.rest_dz[k] * nx + rotation;
-        let shear = m.pore_shear_stiffness * offset;
+        let radii = e.radius[i] + e.radius[j];
+        let (rest_dx, rest_dz, l) = (p.rest_dx[k], p.rest_dz[k], p.rest_length[k]);
+        let strain = shear_strain(&g, rest_dx, rest_dz, l, rotation, radii, m.pore_shear);
+        let shear = m.pore_shear_stiffness * strain.s;
         let normal = m.pore_normal_stiffness * (p.rest_length[k] - r);
         let excess = shear.abs() - m.friction * scale.friction * normal.max(0.0);
         let cohesion = if scale.cohesion > 0.0 {

@@ -3,7 +3,7 @@
 //! (`kernel/guards.rs`), with its last good state for the diagnostic folder; and the energy
 //! ledger every stage keeps and reports with its numerical figures.
 
-use crate::kernel::{BreakCause, BreakEvent, Guard, GuardTrip, Simulation, Snapshot};
+use crate::kernel::{BreakCause, BreakEvent, Guard, GuardLimits, GuardTrip, Simulation, Snapshot};
 use crate::stages::params::Integration;
 use crate::stages::{StageError, StageInput};
 use crate::tables::Table;
@@ -32,6 +32,20 @@ pub(crate) use state_tables_and;
 
 /// Every table a model carries from one stage to the next.
 pub const STATE_TABLES: &[&str] = state_tables_and!();
+
+/// A guard parameter's value in a set of limits, as written.
+type LimitValue = fn(&GuardLimits) -> String;
+
+/// The guard parameter that relaxes the guard of `quantity`, with its value now.
+fn relaxed_by(quantity: &str) -> Option<(&'static str, LimitValue)> {
+    match quantity {
+        "step displacement" => Some(("step_fraction", |l| l.step_fraction.to_string())),
+        "overlap" => Some(("overlap_fraction", |l| l.overlap_fraction.to_string())),
+        "energy balance" => Some(("energy_margin", |l| l.energy_margin.to_string())),
+        "kinetic energy growth" => Some(("runaway_factor", |l| l.runaway_factor.to_string())),
+        _ => None,
+    }
+}
 
 /// A model being run by a stage, with its elements' group names.
 #[derive(Clone)]
@@ -201,8 +215,16 @@ impl Scene {
 
     fn stopped(&self, trip: GuardTrip) -> StageError {
         let groups: Vec<&str> = self.groups.iter().map(String::as_str).collect();
+        let relax = relaxed_by(&trip.quantity)
+            .map(|(field, now)| {
+                format!(
+                    " If the run is right and the limit too tight, `guards: {{{field}: ...}}` in the stage (or under the pipeline's `defaults`) relaxes it (now {}).",
+                    now(&self.guard.limits)
+                )
+            })
+            .unwrap_or_default();
         StageError {
-            message: format!("{}: {trip}", self.stage),
+            message: format!("{}: {trip}{relax}", self.stage),
             diagnostic: self
                 .guard
                 .last_good()
