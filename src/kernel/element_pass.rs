@@ -213,6 +213,13 @@ pub fn element_pass<
                                 };
                                 share.before.damping = half(sdx_old, sdz_old, sdphi_old);
                                 share.after.damping = half(*sdx, *sdz, *sdphi);
+                                // the anchor dashpot's force -c (v - v_a) works on the element
+                                // over its displacement: over the part relative to the anchor it
+                                // dissipates (above), over the anchor's own motion it is work the
+                                // moving anchor puts in, half a step each side
+                                let dashpot_work = -0.5 * (cx * avx + cz * avz) * dt;
+                                share.before.anchor_work += dashpot_work;
+                                share.after.anchor_work += dashpot_work;
                                 share.kinetic = 0.5 * m * (vx_old * *vx + vz_old * *vz);
                                 if ROT {
                                     share.rotational = 0.5 * inertia[l] * omega_old * *omega;

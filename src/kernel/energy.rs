@@ -12,7 +12,8 @@
 //!   and frictional part once cracked; anchors 1/2 k |x - a|^2.
 //!
 //! Flows, each from its own formula (none is a residual):
-//! - work put in by moving supports, by moving anchors and by gravity, by the trapezoidal rule
+//! - work put in by moving supports, by moving anchors (through their springs, and through their
+//!   dashpots over the anchor's own motion) and by gravity, by the trapezoidal rule
 //!   1/2 F(t).(du(t - dt) + du(t)) that makes the leapfrog balance exact for linear forces;
 //! - dashpots (contact and pore, 2.2.5b, 3.1.6c) and the anchor dashpots: their force at a step
 //!   times half the relative motion of the step before and half of the step after;

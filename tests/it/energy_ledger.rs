@@ -254,3 +254,41 @@ fn a_scene_without_the_ledger_has_none_and_moves_the_same() {
         l.relative_balance_error()
     );
 }
+
+#[test]
+fn a_moving_anchor_puts_in_the_work_of_its_spring_and_of_its_dashpot() {
+    // A disc on a moving anchor runs into a fixed disc and is held there while its anchor
+    // moves on: the anchor's spring and dashpot stretch, and the dashpot's force c*v_a works
+    // on the whole way, put in by the anchor (the shear box's walls against its grains).
+    let m = material(MASS, K, K);
+    let damping = 2.0 * 0.3 * (MASS * K).sqrt();
+    let anchor = Anchor {
+        x: 0.0,
+        z: 0.0,
+        vx: 0.5,
+        vz: 0.0,
+        stiffness: K,
+        damping,
+    };
+    let e = two_discs(0.0, 2.05, Motion::Anchored(anchor), Motion::FIXED, &m);
+    let omega = (2.0 * K / MASS).sqrt();
+    let c = with_ledger(config(0.05 / omega, Integrator::Verlet, Effects::NONE));
+    let mut sim = Simulation::new(e, PoreSpringSet::default(), vec![m], c).unwrap();
+    sim.run(20_000);
+    let l = ledger(&sim);
+    // held by the contact as stiff as its spring, it moves at half its anchor's speed: the
+    // dashpot dissipates c (v_a/2)^2 per second, and the anchor puts in c (v_a/2) v_a through it
+    let t = sim.time;
+    let dissipating = damping * 0.25 * 0.25;
+    assert!(
+        (l.flows.damping / (dissipating * t) - 1.0).abs() < 0.05,
+        "{l:?}"
+    );
+    // 1.3e-9 here, from the step in which the contact closed; without the dashpot's work
+    // through the anchor the balance is off by 1.8e-3
+    assert!(
+        l.relative_balance_error().abs() < 1e-7,
+        "balance error {:e}: {l:?}",
+        l.relative_balance_error()
+    );
+}
