@@ -194,7 +194,7 @@ figures:
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.00246)
 - stage: standard
   figure: vr_over_measured_p_compression
-  value: 0.8675707119237619
+  value: 0.872404850215226
   unit: '1'
   relative: 0.00529
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.003058)

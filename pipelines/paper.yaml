@@ -79,6 +79,27 @@ stages:
     kind: wave-speed
     needs: fault-medium-bonds
     supports: free
+  # ... and a wide block of the same lattice (60 rows, no supports), where a transverse step
+  # is a plane S wave (in the five rows above it bends the strip): the speeds the ruptures
+  # are compared with ...
+  fault-wide:
+    kind: lattice
+    material: fault-rock
+    rows: 60
+    columns: 100
+    radius: 2.5
+    support_bottom: false
+    support_top: false
+    support_end_columns: false
+  fault-wide-bonds:
+    kind: bond
+    needs: fault-wide
+  fault-waves-wide:
+    kind: wave-speed
+    needs: fault-wide-bonds
+    supports: free
+    source: 50.0
+    stations: [25.0, 50.0, 75.0, 100.0, 125.0, 150.0]
   # ... and each prepared model as it is, at rest after pre-shear between its fixed rows:
   # the wave is guided there, and its earliest part is timed.
   fault-waves-prepared:
@@ -88,7 +109,7 @@ stages:
   # Section 6.3.1: the standard case, a few pore springs broken at the bottom-left corner.
   standard:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: &corner {x: 0.0, z: 0.0, count: 3}
     limits: &limits {duration: 1.5, quiet_time: 0.1}
 
@@ -97,25 +118,25 @@ stages:
   # (README); the strain-to-failure and friction-angle readings follow as variants.
   barrier-110:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.1, scale: [cohesion, beta]}
   barrier-120:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.2, scale: [cohesion, beta]}
   barrier-130:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.3, scale: [cohesion, beta]}
   barrier-random:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, random: [1.0, 1.5], scale: [cohesion, beta]}
@@ -123,25 +144,25 @@ stages:
   # The strain-to-failure reading: beta' - 1 = s*(beta - 1).
   barrier-strain-110:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.1, scale: [cohesion, strain]}
   barrier-strain-120:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.2, scale: [cohesion, strain]}
   barrier-strain-130:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.3, scale: [cohesion, strain]}
   barrier-strain-random:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, random: [1.0, 1.5], scale: [cohesion, strain]}
@@ -150,7 +171,7 @@ stages:
   # slow the rupture; one factor shows it.
   barrier-angle-130:
     kind: rupture
-    needs: [fault-critical, fault-waves]
+    needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.3, scale: [cohesion, friction_angle]}
@@ -187,7 +208,7 @@ stages:
     cohesion_otherwise: 5.0e9
   printed-standard:
     kind: rupture
-    needs: [printed-critical, fault-waves]
+    needs: [printed-critical, fault-waves-wide]
     dt: 5.0e-5
     incite: *corner
     limits: *limits
@@ -226,7 +247,7 @@ stages:
     needs: compressive-preshear
   compressive-standard:
     kind: rupture
-    needs: [compressive-critical, fault-waves]
+    needs: [compressive-critical, fault-waves-wide]
     incite: {x: 0.0, z: 0.0, count: 20}
     limits: *limits
 

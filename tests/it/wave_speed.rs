@@ -74,9 +74,32 @@ fn the_fault_lattice_carries_p_at_3050_m_per_s_in_compression_and_over_root_two_
         assert_eq!(number(&s, &format!("{case}_stations_reached")), 10.0);
         assert!(number(&s, &format!("{case}_relative_error")) < 0.01);
     }
-    // the ruptures divide by what was measured
+}
+
+/// A wide block of the same lattice (`fault-waves-wide`, 60 rows): P as in the five rows, and a
+/// transverse step that travels as a plane S wave; the ruptures divide by these and classify
+/// against them.
+#[test]
+fn a_wide_block_of_the_fault_lattice_carries_p_and_a_plane_s_and_the_ruptures_use_them() {
+    use edem_pipe::tables::summary::{number, text};
+    let w = crate::support::paper_summary("fault-waves-wide");
+    let (pc, sc, st) = (
+        number(&w, "p_compression_m_per_s"),
+        number(&w, "s_compression_m_per_s"),
+        number(&w, "s_tension_m_per_s"),
+    );
+    eprintln!("wide block: P {pc:.1} m/s, S {sc:.1} / {st:.1} m/s in compression / tension");
+    assert!(
+        (pc / 3050.0 - 1.0).abs() < 0.02,
+        "P in compression {pc} m/s"
+    );
+    // d*sqrt(k_ps/(2m)) = 1,525 m/s with the contacts open
+    assert!((st / 1525.0 - 1.0).abs() < 0.05, "S in tension {st} m/s");
+    assert!(st < sc && sc < number(&w, "p_tension_m_per_s"), "{sc}");
     let r = crate::support::paper_summary("standard");
     let vr = number(&r, "rupture_velocity_m_per_s");
     assert_eq!(number(&r, "measured_p_compression_m_per_s"), pc);
+    assert_eq!(number(&r, "measured_s_compression_m_per_s"), sc);
     assert_eq!(number(&r, "vr_over_measured_p_compression"), vr / pc);
+    assert!(text(&r, "regime").starts_with("between the shear- and P-wave speeds"));
 }

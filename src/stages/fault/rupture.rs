@@ -223,6 +223,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         .map(|t| MeasuredWaves {
             p_compression: measured_speed(t, "p_compression"),
             p_tension: measured_speed(t, "p_tension"),
+            s_compression: measured_speed(t, "s_compression"),
         });
     let mut f = Figures::new();
     f.count(

@@ -7,10 +7,11 @@ use crate::analysis::lattice_waves::LatticeWaves;
 use crate::analysis::rupture_front::{LineFit, regime};
 use crate::tables::summary::Figures;
 
-/// The P-wave speeds a `wave-speed` stage among the needs measured, m/s.
+/// The wave speeds a `wave-speed` stage among the needs measured, m/s.
 pub(super) struct MeasuredWaves {
     pub(super) p_compression: Option<f64>,
     pub(super) p_tension: Option<f64>,
+    pub(super) s_compression: Option<f64>,
 }
 
 /// The rupture velocity and the wave speeds it is compared with.
@@ -101,9 +102,16 @@ pub(super) fn front_speed_figures(
         "1",
         "Vr over the measured P-wave speed in tension (pore springs alone)",
     );
+    let s_measured = measured.and_then(|m| m.s_compression);
+    f.number(
+        "measured_s_compression_m_per_s",
+        nan(s_measured),
+        "m/s",
+        "S-wave speed in compression measured by the wave-speed stage among the needs (NaN without one)",
+    );
     let mut label = regime(
         vr,
-        waves.s_compression,
+        s_measured.unwrap_or(waves.s_compression),
         p_measured.unwrap_or(waves.p_compression),
     )
     .to_string();
@@ -116,7 +124,7 @@ pub(super) fn front_speed_figures(
     f.text(
         "regime",
         label,
-        "Vr against the S-wave speed (from the constants) and the P-wave speed (measured where a wave-speed stage is among the needs, else from the constants)",
+        "Vr against the S- and P-wave speeds in compression (measured where a wave-speed stage is among the needs, else from the constants)",
     );
     wave_figures(f, material, waves);
 }
