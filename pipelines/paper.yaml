@@ -206,6 +206,10 @@ stages:
     dt: 5.0e-5
     apply: [beta]
     cohesion_otherwise: 5.0e9
+  printed-waves-prepared:
+    kind: wave-speed
+    needs: printed-preshear
+    dt: 5.0e-5
   printed-standard:
     kind: rupture
     needs: [printed-critical, fault-waves-wide]
