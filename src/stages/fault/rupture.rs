@@ -109,14 +109,7 @@ struct Fault {
 
 fn fault(scene: &Scene) -> Fault {
     let e = &scene.sim.elements;
-    let (x_min, x_max) =
-        e.x.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
-    let inner: Vec<usize> = (0..e.len())
-        .filter(|&i| !e.motion[i].is_support())
-        .collect();
+    let (x_min, x_max) = scene.x_extent();
     let p = &scene.sim.pore_springs;
     let last_breakable = (0..p.len())
         .filter(|&k| p.state[k] == PoreState::Intact)
@@ -130,7 +123,7 @@ fn fault(scene: &Scene) -> Fault {
         x_min,
         x_max,
         spacing: scene.spacing(),
-        mass: inner.iter().map(|&i| e.mass[i]).sum::<f64>() / inner.len().max(1) as f64,
+        mass: scene.mean_inner_mass(),
         last_breakable,
     }
 }

@@ -57,11 +57,7 @@ pub(super) struct Layout {
 
 pub(super) fn layout(scene: &Scene, p: &WaveSpeedParams) -> Result<Layout, StageError> {
     let e = &scene.sim.elements;
-    let (x_min, x_max) =
-        e.x.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
+    let (x_min, x_max) = scene.x_extent();
     let spacing = scene.spacing();
     let near = |x: f64, inner: bool| -> Vec<u32> {
         (0..e.len() as u32)

@@ -158,11 +158,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let scene = Scene::load(input, integration, "wave-speed")?;
     let layout = layout(&scene, p)?;
     let material = scene.sim.materials()[0];
-    let e = &scene.sim.elements;
-    let inner: Vec<usize> = (0..e.len())
-        .filter(|&i| !e.motion[i].is_support())
-        .collect();
-    let mass = inner.iter().map(|&i| e.mass[i]).sum::<f64>() / inner.len().max(1) as f64;
+    let mass = scene.mean_inner_mass();
     let computed = lattice_waves(&material, scene.spacing(), mass);
     let farthest = layout.stations.last().map(|s| s.0).unwrap_or(0.0);
     let duration = p

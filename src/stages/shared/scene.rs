@@ -158,6 +158,27 @@ impl Scene {
         l.iter().sum::<f64>() / l.len().max(1) as f64
     }
 
+    /// The least and the largest x of the elements' centres, m.
+    pub fn x_extent(&self) -> (f64, f64) {
+        self.sim
+            .elements
+            .x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            })
+    }
+
+    /// The mean mass of the inner (free) elements, kg: with the spacing, what a lattice's
+    /// wave speeds follow from.
+    pub fn mean_inner_mass(&self) -> f64 {
+        let e = &self.sim.elements;
+        let inner: Vec<usize> = (0..e.len())
+            .filter(|&i| !e.motion[i].is_support())
+            .collect();
+        inner.iter().map(|&i| e.mass[i]).sum::<f64>() / inner.len().max(1) as f64
+    }
+
     /// The element of group `name` whose centre is nearest to x (ties: the lower index).
     pub fn nearest_in_group(&self, name: &str, x: f64) -> Option<u32> {
         let d = |m: u32| (self.sim.elements.x[m as usize] - x).abs();
