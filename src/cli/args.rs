@@ -55,6 +55,10 @@ pub enum Command {
         /// Print only the run table.
         #[arg(long)]
         quiet: bool,
+        /// Where `results/<pipeline>/` goes (default: `results/` beside the project: the
+        /// parent of the file's `pipelines/` folder, else the file's folder).
+        #[arg(long)]
+        results: Option<PathBuf>,
     },
     /// What would run and why, without running.
     Status {

@@ -39,7 +39,19 @@ pub fn gc(pipelines: &[PathBuf], cache: Option<&Path>, dry_run: bool) -> Result<
     let verb = if dry_run { "would remove" } else { "removed" };
     let (mut objects, mut temps) = (0, 0);
     let mut out = String::new();
+    // what runs in progress use, and whatever was made since the oldest of them started
+    let live = store.live_use().map_err(RunError::Io)?;
+    let kept_before = keep.len();
+    keep.extend(live.keys.iter().cloned());
     let keys = store.object_keys().map_err(RunError::Io)?;
+    if let Some(start) = live.oldest_start {
+        keep.extend(
+            keys.iter()
+                .filter(|k| store.made_at(k).is_none_or(|t| t >= start))
+                .cloned(),
+        );
+    }
+    let for_live = keep.len() - kept_before;
     for key in keys.iter().filter(|k| !keep.contains(*k)) {
         let dir = store.object_dir(key);
         if !dry_run {
@@ -61,7 +73,8 @@ pub fn gc(pipelines: &[PathBuf], cache: Option<&Path>, dry_run: bool) -> Result<
     }
     let _ = writeln!(
         out,
-        "{verb} {objects} objects and {temps} temporaries; kept {} objects",
+        "{verb} {objects} objects and {temps} temporaries; kept {} objects ({for_live} of them \
+         for runs in progress)",
         keep.len()
     );
     Ok(out)

@@ -40,7 +40,8 @@ pub fn golden(args: &GoldenArgs) -> Result<(), CliError> {
         dry_run: false,
         jobs: 1,
         threads: args.threads,
-        results: Some(PathBuf::from("results")),
+        results: Some(super::results_dir(&args.pipeline, None)),
+        file: args.pipeline.clone(),
     };
     let progress = super::progress::Progress::new(true);
     let advance = |stage: &str, done: u64, total: u64| progress.advance(stage, done, total);
@@ -55,7 +56,7 @@ pub fn golden(args: &GoldenArgs) -> Result<(), CliError> {
     let mut objects = HashMap::new();
     for r in &reports {
         match &r.status {
-            Status::Cached | Status::Ran(_) => {
+            Status::Cached | Status::CachedByAnotherRun | Status::Ran(_) => {
                 objects.insert(r.stage.clone(), loaded.store.object_dir(&r.key));
             }
             Status::Failed(_, m) => note(&format!("stage {} failed: {m}", r.stage)),

@@ -15,6 +15,7 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use self::args::{Command, GoldenAction, IntegratorArg};
+use crate::pipeline::budget;
 use crate::pipeline::dag::{self as graph, Dag};
 use crate::pipeline::executor::RunError;
 use crate::pipeline::golden::check::GoldenError;
@@ -129,8 +130,7 @@ pub struct Loaded {
 /// `EDEM_PIPE_CACHE`, then `.edem-pipe/` beside the file).
 pub fn load(path: &Path, cache: Option<&Path>) -> Result<Loaded, InputError> {
     let shown = path.display().to_string();
-    let text = std::fs::read(path)
-        .map_err(|e| InputError::at(&shown, (0, 0), format!("cannot read: {e}")))?;
+    let text = read_bounded(path, &shown)?;
     let text = String::from_utf8(text).map_err(|e| {
         InputError::at(
             &shown,
@@ -140,6 +140,7 @@ pub fn load(path: &Path, cache: Option<&Path>) -> Result<Loaded, InputError> {
     })?;
     let pipeline = spec::parse(&shown, &text)?;
     let dag = graph::build(&pipeline)?;
+    budget::check(&pipeline, &dag)?;
     let root: PathBuf = match cache {
         Some(c) => c.to_path_buf(),
         None => match std::env::var_os(CACHE_ENV) {
@@ -152,6 +153,65 @@ pub fn load(path: &Path, cache: Option<&Path>) -> Result<Loaded, InputError> {
         dag,
         store: Store::new(root),
     })
+}
+
+/// Reads at most [`spec::MAX_FILE_BYTES`] of a pipeline file: the size is checked before
+/// the read (a regular file) and during it (a pipe, `/dev/zero`), so no input makes the
+/// whole file sit in memory.
+fn read_bounded(path: &Path, shown: &str) -> Result<Vec<u8>, InputError> {
+    use std::io::Read as _;
+    let cannot = |e: io::Error| InputError::at(shown, (0, 0), format!("cannot read: {e}"));
+    let too_big = |size: String| {
+        InputError::at(
+            shown,
+            (0, 0),
+            format!(
+                "the file is {size} bytes, more than the {} a pipeline may have",
+                spec::MAX_FILE_BYTES
+            ),
+        )
+    };
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let meta = file.metadata().map_err(cannot)?;
+    if meta.is_dir() {
+        return Err(InputError::at(
+            shown,
+            (0, 0),
+            "is a directory, not a pipeline file",
+        ));
+    }
+    if meta.is_file() && meta.len() > spec::MAX_FILE_BYTES as u64 {
+        return Err(too_big(meta.len().to_string()));
+    }
+    let mut text = Vec::new();
+    file.take(spec::MAX_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut text)
+        .map_err(cannot)?;
+    if text.len() > spec::MAX_FILE_BYTES {
+        return Err(too_big(format!("at least {}", text.len())));
+    }
+    Ok(text)
+}
+
+/// Where a pipeline's `results/` folder goes: `--results`, else beside the project of the
+/// pipeline file (the parent of its `pipelines/` folder, else the file's own folder), never
+/// under whatever directory the command was started in.
+pub fn results_dir(pipeline: &Path, flag: Option<&Path>) -> PathBuf {
+    if let Some(dir) = flag {
+        return dir.to_path_buf();
+    }
+    let folder = match pipeline.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let project = match folder.file_name() {
+        Some(name) if name == "pipelines" => match folder.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        },
+        _ => folder,
+    };
+    project.join("results")
 }
 
 /// Checks that named stages exist (for `--only`, `--force`, `show`).
@@ -190,6 +250,7 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             threads: t,
             cache,
             quiet,
+            results,
         } => run::run(&run::RunArgs {
             pipeline,
             only,
@@ -199,6 +260,7 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             threads: threads(t),
             cache,
             quiet,
+            results,
         }),
         Command::Status { pipeline, cache } => run::run(&run::RunArgs {
             pipeline,
@@ -209,6 +271,7 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             threads: 1,
             cache,
             quiet: false,
+            results: None,
         }),
         Command::Dag { pipeline, dot } => print(&dag::dag(&load(&pipeline, None)?, dot)),
         Command::Show {

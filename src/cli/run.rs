@@ -3,8 +3,9 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use super::{CliError, check_stage_names, load, note, print};
+use super::{CliError, check_stage_names, load, note, print, results_dir};
 use crate::pipeline::executor::{self, RunOptions, StageReport, Status};
+use crate::pipeline::input_error::InputError;
 
 /// Options of `run`.
 pub struct RunArgs {
@@ -24,6 +25,8 @@ pub struct RunArgs {
     pub cache: Option<PathBuf>,
     /// `--quiet`.
     pub quiet: bool,
+    /// `--results`.
+    pub results: Option<PathBuf>,
 }
 
 /// Runs a pipeline and prints the run table; stages that failed make it an error.
@@ -37,8 +40,26 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         dry_run: args.dry_run,
         jobs: args.jobs,
         threads: args.threads,
-        results: (!args.dry_run).then(|| PathBuf::from("results")),
+        results: (!args.dry_run).then(|| results_dir(&args.pipeline, args.results.as_deref())),
+        file: args.pipeline.clone(),
     };
+    if let Some(results) = &options.results
+        && let Err(owner) = executor::check_owner(results, &loaded.pipeline, &args.pipeline)
+    {
+        return Err(CliError::BadInput(
+            InputError::at(
+                &loaded.pipeline.file,
+                (0, 0),
+                format!(
+                    "{} belongs to {owner}, which also names its pipeline '{}': give this file \
+                     another 'pipeline:' name, or pass --results DIR",
+                    results.join(&loaded.pipeline.name).display(),
+                    loaded.pipeline.name
+                ),
+            )
+            .on_field("pipeline"),
+        ));
+    }
     let quiet = args.quiet;
     let log = move |line: &str| {
         if !quiet {
@@ -75,6 +96,7 @@ pub fn run_table(reports: &[StageReport]) -> String {
     for r in reports {
         let (status, detail) = match &r.status {
             Status::Cached => ("cached", r.key_figure.clone()),
+            Status::CachedByAnotherRun => ("cached", format!("{} (by another run)", r.key_figure)),
             Status::Ran(reason) => ("ran", format!("{} ({reason})", r.key_figure)),
             Status::WouldRun(reason) => ("would run", reason.to_string()),
             Status::Skipped => ("skipped", "a stage it needs failed".to_string()),

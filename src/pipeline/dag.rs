@@ -1,6 +1,9 @@
 //! The stage graph: built from `needs`, checked for unknown names and cycles (the error prints
 //! the cycle), ordered topologically with file order breaking ties.
 
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+
 use super::input_error::InputError;
 use super::spec::Pipeline;
 use crate::words::suggestion;
@@ -46,7 +49,13 @@ impl Dag {
 
 /// Builds and checks the graph.
 pub fn build(p: &Pipeline) -> Result<Dag, InputError> {
-    let index = |name: &str| p.stages.iter().position(|s| s.name == name);
+    let by_name: HashMap<&str, usize> = p
+        .stages
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.name.as_str(), i))
+        .collect();
+    let index = |name: &str| by_name.get(name).copied();
     let mut upstream = Vec::with_capacity(p.stages.len());
     for s in &p.stages {
         let mut ups = Vec::new();
@@ -82,29 +91,41 @@ pub fn build(p: &Pipeline) -> Result<Dag, InputError> {
         }
         upstream.push(ups);
     }
-    // Kahn's algorithm, lowest file index first.
+    // Kahn's algorithm, lowest file index first: linear in stages and needs (a heap of the
+    // ready ones), so 10,000 stages plan in milliseconds.
     let n = p.stages.len();
     let mut remaining: Vec<usize> = upstream.iter().map(Vec::len).collect();
+    let mut downstream: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (t, ups) in upstream.iter().enumerate() {
+        for &u in ups {
+            downstream[u].push(t);
+        }
+    }
+    let mut ready: BinaryHeap<Reverse<usize>> =
+        (0..n).filter(|&s| remaining[s] == 0).map(Reverse).collect();
     let mut done = vec![false; n];
     let mut order = Vec::with_capacity(n);
-    while order.len() < n {
-        let Some(next) = (0..n).find(|&s| !done[s] && remaining[s] == 0) else {
-            let cycle = find_cycle(&upstream, &done);
-            let names: Vec<&str> = cycle.iter().map(|&s| p.stages[s].name.as_str()).collect();
-            let first = cycle[0];
-            return Err(InputError::at(
-                &p.file,
-                p.stages[first].position,
-                format!("the stages form a cycle: {}", names.join(" -> ")),
-            )
-            .in_stage(&p.stages[first].name)
-            .on_field("needs"));
-        };
+    while let Some(Reverse(next)) = ready.pop() {
         done[next] = true;
         order.push(next);
-        for (t, ups) in upstream.iter().enumerate() {
-            remaining[t] -= ups.iter().filter(|&&u| u == next).count();
+        for &t in &downstream[next] {
+            remaining[t] -= 1;
+            if remaining[t] == 0 {
+                ready.push(Reverse(t));
+            }
         }
+    }
+    if order.len() < n {
+        let cycle = find_cycle(&upstream, &done);
+        let names: Vec<&str> = cycle.iter().map(|&s| p.stages[s].name.as_str()).collect();
+        let first = cycle[0];
+        return Err(InputError::at(
+            &p.file,
+            p.stages[first].position,
+            format!("the stages form a cycle: {}", names.join(" -> ")),
+        )
+        .in_stage(&p.stages[first].name)
+        .on_field("needs"));
     }
     Ok(Dag { order, upstream })
 }

@@ -5,51 +5,94 @@
 //! It reads block-style YAML line by line, and follows a path on into flow mappings
 //! (`fault: {kind: lattice, rows: 5}`), over several lines if need be. For a path it cannot
 //! follow to the end (a list, a key that is not there) it returns the deepest key it found.
+//!
+//! The block keys are indexed once ([`KeyIndex::new`], one pass over the text), so that
+//! looking up every field of every stage costs time linear in the file, not quadratic in
+//! its stages (10,000 stages took 64 s with a scan per lookup).
+
+use std::collections::HashMap;
+
+/// A pipeline file's text with its block keys indexed by path.
+pub struct KeyIndex<'a> {
+    /// The text.
+    pub text: &'a str,
+    /// The byte offset of the first block key at each path (segments joined by '\u{1f}').
+    keys: HashMap<String, usize>,
+    /// The byte offset at which each line starts.
+    line_starts: Vec<usize>,
+}
+
+const SEPARATOR: char = '\u{1f}';
+
+impl<'a> KeyIndex<'a> {
+    /// Indexes `text` in one pass.
+    pub fn new(text: &'a str) -> KeyIndex<'a> {
+        let mut keys = HashMap::new();
+        let mut line_starts = vec![0];
+        let mut stack: Vec<(usize, String)> = Vec::new();
+        let mut path = String::new();
+        let mut line_start = 0;
+        for raw in text.split_inclusive('\n') {
+            let start = line_start;
+            line_start += raw.len();
+            line_starts.push(line_start);
+            let raw = raw.trim_end_matches(['\n', '\r']);
+            let content = raw.trim_start_matches(' ');
+            if content.is_empty() || content.starts_with('#') || content.starts_with("---") {
+                continue;
+            }
+            let indent = raw.len() - content.len();
+            let Some(key) = leading_key(content) else {
+                continue;
+            };
+            while stack.last().is_some_and(|(i, _)| *i >= indent) {
+                stack.pop();
+            }
+            stack.push((indent, key));
+            path.clear();
+            for (k, (_, segment)) in stack.iter().enumerate() {
+                if k > 0 {
+                    path.push(SEPARATOR);
+                }
+                path.push_str(segment);
+            }
+            let dash = if content.starts_with("- ") { 2 } else { 0 };
+            keys.entry(path.clone()).or_insert(start + indent + dash);
+        }
+        KeyIndex {
+            text,
+            keys,
+            line_starts,
+        }
+    }
+
+    /// The 1-based (line, column) of the byte `offset`.
+    fn line_column(&self, offset: usize) -> (usize, usize) {
+        let offset = offset.min(self.text.len());
+        let line = self.line_starts.partition_point(|&s| s <= offset).max(1);
+        let start = self.line_starts[line - 1];
+        let column = self.text[start..offset].chars().count() + 1;
+        (line, column)
+    }
+
+    /// The deepest key of `path` found in block style: how many segments and its offset.
+    fn block_key(&self, path: &[&str]) -> Option<(usize, usize)> {
+        (1..=path.len()).rev().find_map(|depth| {
+            let joined = path[..depth].join(&SEPARATOR.to_string());
+            self.keys.get(&joined).map(|&offset| (depth, offset))
+        })
+    }
+}
 
 /// The 1-based (line, column) of the key at `path`, or of its deepest enclosing key found.
-pub fn key_position(text: &str, path: &[&str]) -> Option<(usize, usize)> {
-    let (depth, offset) = block_key(text, path)?;
+pub fn key_position(index: &KeyIndex, path: &[&str]) -> Option<(usize, usize)> {
+    let (depth, offset) = index.block_key(path)?;
     let offset = if depth < path.len() {
-        flow_key(text, value_start(text, offset), &path[depth..]).unwrap_or(offset)
+        flow_key(index.text, value_start(index.text, offset), &path[depth..]).unwrap_or(offset)
     } else {
         offset
     };
-    Some(line_column(text, offset))
-}
-
-/// The deepest key of `path` found in block style: how many segments and its byte offset.
-fn block_key(text: &str, path: &[&str]) -> Option<(usize, usize)> {
-    let mut stack: Vec<(usize, String)> = Vec::new();
-    let mut best: Option<(usize, usize)> = None;
-    let mut line_start = 0;
-    for raw in text.split_inclusive('\n') {
-        let start = line_start;
-        line_start += raw.len();
-        let raw = raw.trim_end_matches(['\n', '\r']);
-        let content = raw.trim_start_matches(' ');
-        if content.is_empty() || content.starts_with('#') || content.starts_with("---") {
-            continue;
-        }
-        let indent = raw.len() - content.len();
-        let Some(key) = leading_key(content) else {
-            continue;
-        };
-        while stack.last().is_some_and(|(i, _)| *i >= indent) {
-            stack.pop();
-        }
-        stack.push((indent, key));
-        let depth = stack.len();
-        if depth <= path.len() && stack.iter().zip(path).all(|((_, k), p)| k == p) {
-            let dash = if content.starts_with("- ") { 2 } else { 0 };
-            if best.is_none_or(|(d, _)| depth > d) {
-                best = Some((depth, start + indent + dash));
-            }
-            if depth == path.len() {
-                return best;
-            }
-        }
-    }
-    best
+    Some(index.line_column(offset))
 }
 
 /// The byte offset just after the `:` of the key at `offset`.
@@ -128,13 +171,6 @@ fn flow_key(text: &str, from: usize, path: &[&str]) -> Option<usize> {
     None
 }
 
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
-}
-
 fn unquote(key: &str) -> &str {
     key.strip_prefix('"')
         .and_then(|k| k.strip_suffix('"'))
@@ -173,47 +209,50 @@ mod tests {
     #[test]
     fn finds_nested_keys() {
         assert_eq!(
-            key_position(TEXT, &["stages", "fault", "rows"]),
+            key_position(&KeyIndex::new(TEXT), &["stages", "fault", "rows"]),
             Some((6, 5))
         );
         assert_eq!(
-            key_position(TEXT, &["stages", "crust", "rows"]),
+            key_position(&KeyIndex::new(TEXT), &["stages", "crust", "rows"]),
             Some((9, 5))
         );
-        assert_eq!(key_position(TEXT, &["pipeline"]), Some((1, 1)));
+        assert_eq!(
+            key_position(&KeyIndex::new(TEXT), &["pipeline"]),
+            Some((1, 1))
+        );
     }
 
     #[test]
     fn falls_back_to_the_deepest_key_found() {
         assert_eq!(
-            key_position(TEXT, &["stages", "crust", "missing"]),
+            key_position(&KeyIndex::new(TEXT), &["stages", "crust", "missing"]),
             Some((7, 3))
         );
-        assert_eq!(key_position(TEXT, &["nowhere"]), None);
+        assert_eq!(key_position(&KeyIndex::new(TEXT), &["nowhere"]), None);
     }
 
     #[test]
     fn follows_the_path_into_flow_mappings() {
         let text = "materials:\n  rock: {preset: paper-table-6-1, beta: 1.0}\nstages:\n  fault: {kind: lattice, material: {preset: x,\n      'C': 5}, rows: 5}\n  cut:\n    incite: {x: 0, z: 0, count: 3}\n";
         assert_eq!(
-            key_position(text, &["materials", "rock", "beta"]),
+            key_position(&KeyIndex::new(text), &["materials", "rock", "beta"]),
             Some((2, 35))
         );
         assert_eq!(
-            key_position(text, &["stages", "fault", "rows"]),
+            key_position(&KeyIndex::new(text), &["stages", "fault", "rows"]),
             Some((5, 16))
         );
         assert_eq!(
-            key_position(text, &["stages", "fault", "material", "C"]),
+            key_position(&KeyIndex::new(text), &["stages", "fault", "material", "C"]),
             Some((5, 7))
         );
         assert_eq!(
-            key_position(text, &["stages", "cut", "incite", "count"]),
+            key_position(&KeyIndex::new(text), &["stages", "cut", "incite", "count"]),
             Some((7, 26))
         );
         // not there: the deepest key found
         assert_eq!(
-            key_position(text, &["stages", "fault", "radius"]),
+            key_position(&KeyIndex::new(text), &["stages", "fault", "radius"]),
             Some((4, 3))
         );
     }

@@ -9,6 +9,7 @@
 //! - `store`: the content-addressed store; `executor`: running the stages.
 //! - `golden`: the figures pinned by golden files.
 
+pub mod budget;
 pub mod dag;
 pub mod dirty;
 pub mod executor;

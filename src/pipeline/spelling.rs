@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 use serde_yaml::{Mapping, Value};
 
-use super::locate::key_position;
+use super::locate::{KeyIndex, key_position};
 use crate::kernel::Material;
 use crate::stages::params::integration;
 
@@ -59,7 +59,7 @@ impl Spelling {
     /// are `body`, in the file `text`; `materials` are the pipeline's `materials:` and
     /// `dynamic` whether the integration group's fields may come from `defaults:`.
     pub fn of_stage(
-        text: &str,
+        text: &KeyIndex,
         stage: &str,
         body: &Mapping,
         materials: Option<&Mapping>,
@@ -111,7 +111,7 @@ impl Spelling {
         s
     }
 
-    fn add(&mut self, text: &str, base: &[&str], path: &[&str], place: Option<String>) {
+    fn add(&mut self, text: &KeyIndex, base: &[&str], path: &[&str], place: Option<String>) {
         let full: Vec<&str> = base.iter().chain(path).copied().collect();
         self.fields.insert(
             path.join("."),
@@ -123,7 +123,7 @@ impl Spelling {
         );
     }
 
-    fn add_tree(&mut self, text: &str, base: &[&str], path: &[&str], value: &Value) {
+    fn add_tree(&mut self, text: &KeyIndex, base: &[&str], path: &[&str], value: &Value) {
         self.add(text, base, path, None);
         if let Value::Mapping(m) = value {
             for (k, v) in m {
@@ -137,7 +137,7 @@ impl Spelling {
 
     /// The fields of a material written at `at` (`materials.rock` or the stage's inline
     /// `material`), by their canonical path `material.<field>`.
-    fn add_material(&mut self, text: &str, at: &[&str], m: &Mapping, name: Option<&str>) {
+    fn add_material(&mut self, text: &KeyIndex, at: &[&str], m: &Mapping, name: Option<&str>) {
         for key in m.keys().filter_map(Value::as_str) {
             let canonical = Material::field_index(key).map_or(key, |k| Material::FIELDS[k]);
             let full: Vec<&str> = at.iter().copied().chain([key]).collect();
@@ -216,7 +216,7 @@ mod tests {
         let Value::Mapping(materials) = root["materials"].clone() else {
             panic!()
         };
-        Spelling::of_stage(TEXT, name, &body, Some(&materials), dynamic)
+        Spelling::of_stage(&KeyIndex::new(TEXT), name, &body, Some(&materials), dynamic)
     }
 
     #[test]

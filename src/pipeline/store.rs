@@ -8,11 +8,15 @@
 //! - `locks/KEY.lock`: one lock file per key; a run holds it while it makes the object, so two
 //!   runs on one cache never make the same object at once (the second waits, then finds it).
 //! - `runs/PIPELINE.json`: each stage's key record of the last run, to explain the next rerun.
+//! - `live/PID.N`: one file per run in progress, locked by it while it lives: its start time
+//!   and the keys it has used so far. `gc` keeps those objects and every object made since the
+//!   oldest live run started, so collecting garbage beside a run never takes what it uses.
 
 use std::fs::{self, File};
 use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// A cache directory.
 #[derive(Clone, Debug)]
@@ -26,6 +30,35 @@ pub struct KeyLock {
 }
 
 static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// A run in progress, registered in the store (unregistered on drop).
+pub struct LiveRun {
+    file: File,
+    path: PathBuf,
+}
+
+impl LiveRun {
+    /// Records that the run uses the object of `key` (gc keeps it while the run lives).
+    pub fn uses(&self, key: &str) {
+        use std::io::Write as _;
+        let _ = writeln!(&self.file, "{key}");
+    }
+}
+
+impl Drop for LiveRun {
+    fn drop(&mut self) {
+        let _ = fs::remove_file(&self.path);
+    }
+}
+
+/// What `gc` must keep for the runs in progress.
+#[derive(Debug, Default)]
+pub struct LiveUse {
+    /// The oldest live run's start (None: no run is live).
+    pub oldest_start: Option<SystemTime>,
+    /// The keys the live runs use.
+    pub keys: Vec<String>,
+}
 
 impl Store {
     /// The store at `root` (created on first write).
@@ -128,6 +161,67 @@ impl Store {
             .map_err(io::Error::other)?;
         fs::write(&temp, text)?;
         fs::rename(&temp, dir.join(format!("{pipeline}.json")))
+    }
+
+    /// Registers a run in progress: a file under `live/` that it holds locked while it lives.
+    pub fn register_run(&self) -> io::Result<LiveRun> {
+        use std::io::Write as _;
+        let dir = self.root.join("live");
+        fs::create_dir_all(&dir)?;
+        let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+        let path = dir.join(format!("{}.{n}", std::process::id()));
+        let file = File::options()
+            .create(true)
+            .truncate(true)
+            .write(true)
+            .open(&path)?;
+        file.lock()?;
+        let start = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .unwrap_or_default();
+        writeln!(&file, "{}", start.as_nanos())?;
+        Ok(LiveRun { file, path })
+    }
+
+    /// The runs in progress: their oldest start and the keys they use. Files of runs that
+    /// died (their lock can be taken) are removed.
+    pub fn live_use(&self) -> io::Result<LiveUse> {
+        let mut out = LiveUse::default();
+        let dir = self.root.join("live");
+        if !dir.is_dir() {
+            return Ok(out);
+        }
+        for entry in fs::read_dir(dir)? {
+            let path = entry?.path();
+            let Ok(file) = File::options().read(true).write(true).open(&path) else {
+                continue;
+            };
+            match file.try_lock() {
+                Ok(()) => {
+                    let _ = fs::remove_file(&path);
+                    continue;
+                }
+                Err(fs::TryLockError::WouldBlock) => {}
+                Err(fs::TryLockError::Error(e)) => return Err(e),
+            }
+            let text = fs::read_to_string(&path).unwrap_or_default();
+            let mut lines = text.lines();
+            let start = lines
+                .next()
+                .and_then(|l| l.trim().parse::<u128>().ok())
+                .and_then(|n| u64::try_from(n / 1_000_000_000).ok())
+                .map_or(UNIX_EPOCH, |s| UNIX_EPOCH + Duration::from_secs(s));
+            out.oldest_start = Some(out.oldest_start.map_or(start, |o| o.min(start)));
+            out.keys.extend(lines.map(|l| l.trim().to_string()));
+        }
+        Ok(out)
+    }
+
+    /// When the object of `key` was made (its manifest's modification time).
+    pub fn made_at(&self, key: &str) -> Option<SystemTime> {
+        fs::metadata(self.object_dir(key).join("manifest.json"))
+            .and_then(|m| m.modified())
+            .ok()
     }
 
     /// Every object key in the store.

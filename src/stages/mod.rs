@@ -14,6 +14,7 @@
 pub mod crust;
 pub mod fault;
 pub mod params;
+pub mod plan;
 pub mod report;
 pub mod shared;
 
@@ -48,6 +49,9 @@ pub struct StageKind {
     pub dynamic: bool,
     /// Parses, resolves and checks its parameters (kind and needs removed).
     pub parse: ParseFn,
+    /// Plans it before anything runs: the model it hands on and the work it does
+    /// ([`plan`]).
+    pub plan: plan::PlanFn,
     /// Runs it.
     pub run: RunFn,
 }

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use super::params::{StageParams, parse};
+use super::plan::{Plan, PlanInput};
 use super::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::series::{CaseRow, cases_table};
 use crate::tables::summary::{Figures, number, text};
@@ -42,6 +43,11 @@ impl StageParams for ReportParams {
         if self.cases.is_empty() {
             return Err(ParamError::new("cases", "name at least one case"));
         }
+        for (k, case) in self.cases.iter().enumerate() {
+            if let Some(v) = case.paper_velocity {
+                super::params::positive(&format!("cases[{k}].paper_velocity"), v)?;
+            }
+        }
         Ok(())
     }
 }
@@ -56,8 +62,29 @@ pub const KIND: StageKind = StageKind {
     fields: &["title", "cases"],
     dynamic: false,
     parse: parse::<ReportParams>,
+    plan,
     run,
 };
+
+/// Each case's stage among the report's needs.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let p: &ReportParams = input.params()?;
+    for (k, case) in p.cases.iter().enumerate() {
+        if !input.needs.contains(&case.stage) {
+            let needs = input.needs.iter().map(String::as_str);
+            let hint = crate::words::suggestion(&case.stage, needs);
+            return Err(ParamError::new(
+                &format!("cases[{k}].stage"),
+                format!(
+                    "'{}' is not among the report's needs ({}){hint}: add it to 'needs'",
+                    case.stage,
+                    input.needs.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(Plan::default())
+}
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: &ReportParams = input.params()?;

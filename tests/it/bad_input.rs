@@ -99,3 +99,35 @@ fn bad_command_lines_exit_2() {
     }
     assert!(!p.cache().exists());
 }
+
+/// The size limit holds while reading: an endless or sparse input is refused after at most
+/// 1 MiB read (a 1 GiB sparse file used to cost 1 GB; `status /dev/zero` grew to 4 GB).
+#[test]
+fn endless_huge_and_non_files_are_refused_without_reading_them_whole() {
+    let p = Project::new("huge-inputs");
+    let sparse = p.dir.join("pipelines/sparse.yaml");
+    std::fs::File::create(&sparse)
+        .unwrap()
+        .set_len(1 << 30)
+        .unwrap();
+    for (input, fragment) in [
+        (
+            "/dev/zero",
+            "the file is at least 1048577 bytes, more than the 1048576",
+        ),
+        (
+            "pipelines/sparse.yaml",
+            "the file is 1073741824 bytes, more than the 1048576",
+        ),
+        ("pipelines", "is a directory, not a pipeline file"),
+    ] {
+        for verb in ["run", "status"] {
+            let started = Instant::now();
+            let r = p.run(&[verb, input]);
+            assert!(started.elapsed() < Duration::from_secs(5), "{input}");
+            assert_eq!(r.code, 2, "{}", r.describe());
+            assert!(r.stderr.contains(fragment), "{}", r.describe());
+        }
+    }
+    assert!(!p.cache().exists() && !p.dir.join("results").exists());
+}

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, UInt32Array};
 use edem_pipe::kernel::*;
-use edem_pipe::pipeline::{dag, spec};
+use edem_pipe::pipeline::{budget, dag, spec};
 use edem_pipe::tables::{Table, read_parquet, write_parquet};
 use edem_pipe::tables::{events as event_tables, state as state_tables};
 use proptest::prelude::*;
@@ -77,6 +77,21 @@ const HOSTILE: &[&str] = &[
     "dt: 0",
     "stages: {}",
     "fault: {kind: bond, needs: fault}",
+    // the work budget and the plans: tiny steps, huge times, sizes, groups, counts
+    "1.0e-12",
+    "1.0e9",
+    "1e300",
+    "-1.0e6",
+    "dt: 1.0e-300",
+    "rate: 1.0e-9",
+    "max_steps: 0",
+    "max_memory: 1 B",
+    "driven: botom",
+    "ends: [left, rigth]",
+    "count: 100000",
+    "columns: 100000000",
+    "bin: 1e-300",
+    "cases: [{stage: nowhere, label: x, paper: y}]",
 ];
 
 #[derive(Clone, Debug)]
@@ -139,16 +154,32 @@ fn apply(text: &str, edits: &[Edit]) -> String {
 fn check_pipeline(text: &str) -> Result<(), String> {
     let started = Instant::now();
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        spec::parse("fuzz.yaml", text).and_then(|p| dag::build(&p).map(|_| ()))
+        spec::parse("fuzz.yaml", text).and_then(|p| {
+            let graph = dag::build(&p)?;
+            budget::check(&p, &graph).map(|plans| (p.budget, plans))
+        })
     }))
     .map_err(|_| format!("the parser panicked on:\n{text}"))?;
     if started.elapsed() > Duration::from_secs(2) {
         return Err(format!("took {:?} on:\n{text}", started.elapsed()));
     }
-    if let Err(e) = outcome {
-        let message = e.to_string();
-        if !message.starts_with("fuzz.yaml") || message.len() < 12 {
-            return Err(format!("an unclear message '{message}' for:\n{text}"));
+    match outcome {
+        Err(e) => {
+            let message = e.to_string();
+            if !message.starts_with("fuzz.yaml") || message.len() < 12 {
+                return Err(format!("an unclear message '{message}' for:\n{text}"));
+            }
+        }
+        // what is accepted has bounded work: every plan within the budget
+        Ok((budget, plans)) => {
+            for plan in plans {
+                if plan.work.steps > budget.max_steps || plan.work.memory > budget.max_memory {
+                    return Err(format!(
+                        "accepted over its budget ({:?}):\n{text}",
+                        plan.work
+                    ));
+                }
+            }
         }
     }
     Ok(())
@@ -204,6 +235,18 @@ fn hostile_pipeline_files_are_refused_quickly() {
         format!("{base}  a: {{kind: lattice, rows: 3, columns: 2, radius: 1.0}}\n"),
         base.replace("  a:", "\ta:"),
         format!("{base}{}", "  # comment\n".repeat(200_000)),
+        // one anchor of 1,000 items aliased 100,000 times: 1e8 nodes (12.6 s and 7.2 GB
+        // before the node budget)
+        {
+            let items: Vec<String> = (0..1000).map(|k| format!("k{k}: {k}")).collect();
+            format!(
+                "{base}x: &a {{{}}}\ny: [{}]\n",
+                items.join(", "),
+                ["*a"; 100_000].join(", ")
+            )
+        },
+        // 600,000 nodes in a flat list, under the size limit
+        format!("{base}y: [{}]\n", ["1"; 600_000].join(",")),
     ];
     for (n, text) in cases.iter().enumerate() {
         let started = Instant::now();
@@ -350,4 +393,28 @@ proptest! {
         let outcome = catch_unwind(AssertUnwindSafe(|| consume(&table.name, hostile, &all)));
         prop_assert!(outcome.is_ok(), "panicked: {} column {} row {} = {}/{}", table.name, batch.schema().field(c).name(), r, value, index);
     }
+}
+
+/// Parsing, the graph and the plans are linear in the number of stages: 10,000 stages took
+/// 64 s when every field lookup scanned the file and the scheduler rescanned its queue.
+#[test]
+fn ten_thousand_stages_parse_plan_and_order_in_linear_time() {
+    let mut text = String::from(
+        "pipeline: many\nseed: 1\nmaterials:\n  rock: {preset: paper-table-6-1}\nstages:\n  s0: {kind: lattice, material: rock, rows: 5, columns: 10, radius: 2.5}\n",
+    );
+    for k in 1..10_000 {
+        text.push_str(&format!("  s{k}:\n    kind: bond\n    needs: s{}\n", k - 1));
+    }
+    let started = Instant::now();
+    let p = spec::parse("many.yaml", &text).expect("a valid pipeline");
+    let graph = dag::build(&p).expect("no cycle");
+    let plans = budget::check(&p, &graph).expect("within the budget");
+    let elapsed = started.elapsed();
+    assert_eq!(graph.order.len(), 10_000);
+    assert_eq!(graph.order[9_999], 9_999);
+    assert_eq!(plans.len(), 10_000);
+    // the last bond stage is given the lattice through 9,999 bond stages
+    let model = plans[9_999].model.as_ref().expect("a bonded model");
+    assert_eq!(model.elements, 50);
+    assert!(elapsed < Duration::from_secs(5), "{elapsed:?}");
 }

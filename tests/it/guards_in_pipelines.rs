@@ -22,8 +22,8 @@ fn pipeline_with(spacing: f64, displacement: f64, rate: f64, defaults: &str) -> 
 #[test]
 fn a_stage_a_guard_stops_fails_with_the_diagnosis_and_its_last_good_state_and_is_not_cached() {
     let p = Project::new("guard-stop");
-    // 1e4 m/s at dt 5e-5: the bottom row moves 0.5 m, 20% of its radius, in each of 400 steps.
-    p.write("pipelines/hard.yaml", &pipeline(5.0, -200.0, 1.0e4));
+    // 1e4 m/s at dt 5e-5: the bottom row moves 0.5 m, 20% of its radius, in each of 280 steps.
+    p.write("pipelines/hard.yaml", &pipeline(5.0, -140.0, 1.0e4));
     let r = p.run(&["run", "pipelines/hard.yaml"]);
     assert_eq!(r.code, 1, "{}", r.describe());
     let all = format!("{}{}", r.stdout, r.stderr);
@@ -158,7 +158,7 @@ fn a_pipeline_can_turn_the_ledger_off_and_the_model_moves_the_same() {
 #[test]
 fn a_guard_names_the_limit_that_relaxes_it_and_that_limit_relaxes_it() {
     let p = Project::new("guard-relax");
-    p.write("pipelines/hard.yaml", &pipeline(5.0, -200.0, 1.0e4));
+    p.write("pipelines/hard.yaml", &pipeline(5.0, -140.0, 1.0e4));
     let r = p.run(&["run", "pipelines/hard.yaml"]);
     assert_eq!(r.code, 1, "{}", r.describe());
     assert!(
@@ -169,11 +169,11 @@ fn a_guard_names_the_limit_that_relaxes_it_and_that_limit_relaxes_it() {
         r.describe()
     );
     // 20% of the radius per step passes a limit of 30%: that guard no longer stops it
-    let relaxed = pipeline(5.0, -200.0, 1.0e4).replace(
+    let relaxed = pipeline(5.0, -140.0, 1.0e4).replace(
         "    rate: 10000\n",
         "    rate: 10000\n    guards: {step_fraction: 0.3}\n",
     );
-    assert_ne!(relaxed, pipeline(5.0, -200.0, 1.0e4), "the edit applies");
+    assert_ne!(relaxed, pipeline(5.0, -140.0, 1.0e4), "the edit applies");
     p.write("pipelines/hard.yaml", &relaxed);
     let r = p.run(&["run", "pipelines/hard.yaml"]);
     assert!(

@@ -27,6 +27,7 @@ mod pore_spring_physics;
 mod rerun_reasons;
 mod rupture_experiments;
 mod rupture_outcomes;
+mod shared_cache;
 mod stability;
 mod state_continuation;
 mod supports;

@@ -89,7 +89,13 @@ fn the_first_difference_is_named_in_the_users_spelling() {
         panic!("mappings")
     };
     body.remove("kind");
-    let spelling = Spelling::of_stage(text, "fault", &body, Some(&materials), false);
+    let spelling = Spelling::of_stage(
+        &edem_pipe::pipeline::locate::KeyIndex::new(text),
+        "fault",
+        &body,
+        Some(&materials),
+        false,
+    );
     let old = record(
         json!({"material": {"critical_strain": 1.1, "friction": 2.0}, "rows": 5}),
         &[],

@@ -1,18 +1,55 @@
 //! `results/<pipeline>/<stage>`: a symbolic link to each stage's current object, replaced
 //! atomically, and `results/<pipeline>/<name>.md` to each Markdown document a stage wrote (a
-//! report's `summary.md`).
+//! report's `summary.md`). The links are relative, so a project moved or copied with its
+//! cache keeps working; `results/<pipeline>/.pipeline` names the pipeline file that owns the
+//! folder, and another file with the same `pipeline:` name is refused ([`check_owner`]).
 
 use std::fs;
 use std::io;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::object::Done;
 use crate::pipeline::spec::Pipeline;
 
-/// Points the results folder at the objects of `done`.
-pub fn link_results(results: &Path, p: &Pipeline, done: &[Option<Done>]) -> io::Result<()> {
+/// The file in `results/<pipeline>/` that names the pipeline file owning it.
+const OWNER: &str = ".pipeline";
+
+/// How the owner file names a pipeline file: its path from the results folder's parent (the
+/// project), so that a moved project keeps its owner.
+fn owner_name(results: &Path, file: &Path) -> String {
+    let project = results.parent().unwrap_or(Path::new("."));
+    match (fs::canonicalize(project), fs::canonicalize(file)) {
+        (Ok(project), Ok(file)) => relative(&project, &file).display().to_string(),
+        _ => file.display().to_string(),
+    }
+}
+
+/// Refuses when `results/<pipeline>/` belongs to another pipeline file that still exists:
+/// `Err` names it.
+pub fn check_owner(results: &Path, p: &Pipeline, file: &Path) -> Result<(), String> {
+    let recorded = match fs::read_to_string(results.join(&p.name).join(OWNER)) {
+        Ok(t) => t.trim().to_string(),
+        Err(_) => return Ok(()),
+    };
+    let project = results.parent().unwrap_or(Path::new("."));
+    let mine = owner_name(results, file);
+    if recorded == mine || !project.join(&recorded).is_file() {
+        return Ok(());
+    }
+    Err(recorded)
+}
+
+/// Points the results folder at the objects of `done`; `file` is the pipeline file.
+pub fn link_results(
+    results: &Path,
+    p: &Pipeline,
+    file: &Path,
+    done: &[Option<Done>],
+) -> io::Result<()> {
     let base = results.join(&p.name);
     fs::create_dir_all(&base)?;
+    fs::write(base.join(OWNER), format!("{}\n", owner_name(results, file)))?;
+    let base_real = fs::canonicalize(&base)?;
     for (s, d) in done.iter().enumerate() {
         let Some(d) = d else { continue };
         if d.dir.as_os_str().is_empty() {
@@ -23,17 +60,32 @@ pub fn link_results(results: &Path, p: &Pipeline, done: &[Option<Done>]) -> io::
         if link.is_dir() && !link.is_symlink() {
             fs::remove_dir_all(&link)?;
         }
-        link_atomically(&target, &link)?;
+        let relative_target = relative(&base_real, &target);
+        link_atomically(&relative_target, &link)?;
         for entry in fs::read_dir(&target)? {
             let path = entry?.path();
             if path.extension().is_some_and(|e| e == "md")
                 && let Some(name) = path.file_name()
             {
-                link_atomically(&path, &base.join(name))?;
+                link_atomically(&relative_target.join(name), &base.join(name))?;
             }
         }
     }
     Ok(())
+}
+
+/// The path from directory `from` to `to`, both absolute and canonical.
+fn relative(from: &Path, to: &Path) -> PathBuf {
+    let (a, b): (Vec<_>, Vec<_>) = (from.components().collect(), to.components().collect());
+    let common = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    let mut out = PathBuf::new();
+    for _ in common..a.len() {
+        out.push("..");
+    }
+    for c in &b[common..] {
+        out.push(c);
+    }
+    out
 }
 
 /// Makes `link` point at `target`, replacing what was there in one rename.

@@ -9,11 +9,12 @@
 //! and manifest), `diagnostics.rs` keeps the last good state of a stage a guard stopped, and
 //! `links.rs` points `results/<pipeline>/<stage>` at the current objects.
 
+mod board;
 mod diagnostics;
 mod links;
 mod object;
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::io;
 use std::path::PathBuf;
 
@@ -24,8 +25,10 @@ use super::dirty::{DirtyReason, dirty_reason};
 use super::fingerprint::{CODE_FINGERPRINT, KeyRecord, derive_seed};
 use super::spec::Pipeline;
 use super::store::Store;
+use board::Board;
 
-pub use object::{Done, StageFailure, load_tables, read_manifest};
+pub use links::check_owner;
+pub use object::{Done, Made, StageFailure, load_tables, read_manifest};
 
 /// How to run.
 #[derive(Clone, Debug)]
@@ -42,6 +45,8 @@ pub struct RunOptions {
     pub threads: usize,
     /// Where `results/<pipeline>/<stage>` views are made (None: none).
     pub results: Option<PathBuf>,
+    /// The pipeline file (named as the owner of its results folder).
+    pub file: PathBuf,
 }
 
 /// What happened to a stage.
@@ -49,6 +54,8 @@ pub struct RunOptions {
 pub enum Status {
     /// Taken from the cache.
     Cached,
+    /// Made by another run on the same cache while this one waited for it.
+    CachedByAnotherRun,
     /// Run now, for this reason.
     Ran(DirtyReason),
     /// Would run for this reason (dry run or status).
@@ -88,38 +95,11 @@ type Outcome = (
     KeyRecord,
     String,
     DirtyReason,
-    Result<(Done, String, f64), StageFailure>,
+    Result<Made, StageFailure>,
 );
 
 /// Receives (stage, done, total) as long stages advance.
 pub type ProgressFn<'a> = &'a (dyn Fn(&str, u64, u64) + Sync);
-
-/// The scheduler's view of one run: what is settled so far.
-struct Board {
-    done: Vec<Option<Done>>,
-    failed: Vec<bool>,
-    reports: BTreeMap<usize, StageReport>,
-    record: serde_json::Map<String, Value>,
-}
-
-impl Board {
-    fn settled(&self, s: usize) -> bool {
-        self.done[s].is_some() || self.failed[s]
-    }
-
-    fn report(&mut self, s: usize, stage: &str, status: Status, key: &str) {
-        self.reports.insert(
-            s,
-            StageReport {
-                stage: stage.to_string(),
-                status,
-                seconds: 0.0,
-                key_figure: String::new(),
-                key: key.to_string(),
-            },
-        );
-    }
-}
 
 /// Runs (or, with `dry_run`, plans) a pipeline. `log` receives one line per event, `progress`
 /// the progress of long stages.
@@ -133,27 +113,33 @@ pub fn run(
 ) -> Result<Vec<StageReport>, RunError> {
     let selected = selection(pipeline, dag, &options.only);
     let last = store.last_run(&pipeline.name);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads.max(1))
-        .build()
-        .map_err(io::Error::other)?;
+    // made when a stage first has to run: a fully cached run starts no threads (1,024 of
+    // them took 2.6 s to start on two cores)
+    let mut pool: Option<rayon::ThreadPool> = None;
     let n = pipeline.stages.len();
     let mut board = Board {
         done: (0..n).map(|_| None).collect(),
         failed: vec![false; n],
         reports: BTreeMap::new(),
         record: last.clone(),
+        live: None,
+        used: Vec::new(),
     };
-    let mut pending: Vec<usize> = dag.order.iter().copied().filter(|s| selected[*s]).collect();
+    let mut pending: VecDeque<usize> = dag.order.iter().copied().filter(|s| selected[*s]).collect();
     while !pending.is_empty() {
-        // Stages whose upstream stages are settled, in run order, up to `jobs` of them.
-        let ready: Vec<usize> = pending
+        // Stages whose upstream stages are settled, in run order, up to `jobs` of them; they
+        // are mostly at the front, so taking them out is cheap (10,000 stages plan in ms).
+        let at: Vec<usize> = pending
             .iter()
-            .copied()
-            .filter(|&s| dag.upstream[s].iter().all(|&u| board.settled(u)))
+            .enumerate()
+            .filter(|&(_, &s)| dag.upstream[s].iter().all(|&u| board.settled(u)))
+            .map(|(i, _)| i)
             .take(options.jobs.max(1))
             .collect();
-        pending.retain(|s| !ready.contains(s));
+        let ready: Vec<usize> = at.iter().map(|&i| pending[i]).collect();
+        for &i in at.iter().rev() {
+            pending.remove(i);
+        }
         let mut plans = Vec::new();
         for &s in &ready {
             if let Some(plan) =
@@ -162,22 +148,42 @@ pub fn run(
                 plans.push(plan);
             }
         }
+        if plans.is_empty() {
+            continue;
+        }
+        board.register(store)?;
+        if pool.is_none() {
+            let built = rayon::ThreadPoolBuilder::new()
+                .num_threads(options.threads.max(1))
+                .build()
+                .map_err(io::Error::other)?;
+            pool = Some(built);
+        }
+        let Some(pool) = &pool else { continue };
         let results = run_plans(
-            pipeline, dag, store, options, &board, &pool, plans, log, progress,
+            pipeline, dag, store, options, &board, pool, plans, log, progress,
         );
         for (s, key_record, key, reason, outcome) in results {
             let stage = &pipeline.stages[s];
             match outcome {
-                Ok((d, figure, seconds)) => {
-                    log(&format!(
-                        "{:<16} ran ({reason}) in {seconds:.2} s: {figure}",
-                        stage.name
-                    ));
+                Ok(made) => {
+                    board.uses(&key);
+                    let (d, figure, seconds) = (made.done, made.figure, made.seconds);
+                    let status = if made.by_another_run {
+                        log(&format!("{:<16} cached (by another run)", stage.name));
+                        Status::CachedByAnotherRun
+                    } else {
+                        log(&format!(
+                            "{:<16} ran ({reason}) in {seconds:.2} s: {figure}",
+                            stage.name
+                        ));
+                        Status::Ran(reason)
+                    };
                     board.reports.insert(
                         s,
                         StageReport {
                             stage: stage.name.clone(),
-                            status: Status::Ran(reason),
+                            status,
                             seconds,
                             key_figure: figure,
                             key: key.clone(),
@@ -199,9 +205,23 @@ pub fn run(
         }
     }
     if !options.dry_run {
-        store.record_run(&pipeline.name, &board.record)?;
+        let all_cached = board
+            .reports
+            .values()
+            .all(|r| matches!(r.status, Status::Cached));
+        // A fully cached run of a pipeline the cache already knows writes nothing into it, so
+        // a read-only cache (a shared, published one) serves it; one it does not know is
+        // recorded if the cache can be written, and noted if it cannot.
+        if board.record != last {
+            match store.record_run(&pipeline.name, &board.record) {
+                Err(e) if all_cached && read_only(&e) => log(&format!(
+                    "the cache is read-only ({e}): this run's record was not kept"
+                )),
+                other => other?,
+            }
+        }
         if let Some(results) = &options.results {
-            links::link_results(results, pipeline, &board.done)?;
+            links::link_results(results, pipeline, &options.file, &board.done)?;
         }
     }
     Ok(dag
@@ -209,6 +229,14 @@ pub fn run(
         .iter()
         .filter_map(|s| board.reports.remove(s))
         .collect())
+}
+
+/// Whether an error says the cache cannot be written.
+fn read_only(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::PermissionDenied | io::ErrorKind::ReadOnlyFilesystem
+    )
 }
 
 /// Settles stage `s` without running it where it can: skipped (a stage it needs failed),
@@ -262,6 +290,7 @@ fn plan_stage(
         None => DirtyReason::New,
     };
     if store.has(&key) && !forced {
+        board.uses(&key);
         let (done, figure) = object::cached_object(store, &key)?;
         log(&format!("{:<16} cached", stage.name));
         board.report(s, &stage.name, Status::Cached, &key);
@@ -361,6 +390,7 @@ pub fn plan(
         jobs: 1,
         threads: 1,
         results: None,
+        file: PathBuf::from(&pipeline.file),
     };
     run(pipeline, dag, store, &options, &|_| {}, &|_, _, _| {})
 }

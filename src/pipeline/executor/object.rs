@@ -60,14 +60,26 @@ pub struct Job<'a> {
     pub threads: usize,
 }
 
-/// Makes the object of a stage: (the object, its key figure, wall seconds), or what failed.
+/// A stage's object, made now or found made by another run while this one waited.
+pub struct Made {
+    /// The object.
+    pub done: Done,
+    /// Its key figure.
+    pub figure: String,
+    /// Wall seconds it took.
+    pub seconds: f64,
+    /// Whether another run made it (this one waited for its lock, then found it).
+    pub by_another_run: bool,
+}
+
+/// Makes the object of a stage, or says what failed.
 pub fn make_object(
     job: &Job,
     done: &[Option<Done>],
     pool: &rayon::ThreadPool,
     log: &(dyn Fn(&str) + Sync),
     progress: ProgressFn,
-) -> Result<(Done, String, f64), StageFailure> {
+) -> Result<Made, StageFailure> {
     let stage = &job.pipeline.stages[job.s];
     let store = job.store;
     let _lock = store
@@ -81,7 +93,12 @@ pub fn make_object(
     if store.has(job.key) && !job.forced {
         // Another run made it while we waited.
         let (done_object, figure) = cached_object(store, job.key).map_err(StageFailure::Read)?;
-        return Ok((done_object, figure, 0.0));
+        return Ok(Made {
+            done: done_object,
+            figure,
+            seconds: 0.0,
+            by_another_run: true,
+        });
     }
     let mut upstream_tables: Vec<(String, Vec<Table>)> = Vec::new();
     for &u in &job.dag.upstream[job.s] {
@@ -134,7 +151,12 @@ pub fn make_object(
         Ok(Done { outputs, dir })
     });
     match result {
-        Ok(d) => Ok((d, key_figure, timing.wall)),
+        Ok(done) => Ok(Made {
+            done,
+            figure: key_figure,
+            seconds: timing.wall,
+            by_another_run: false,
+        }),
         Err(e) => {
             let _ = fs::remove_dir_all(&temp);
             Err(StageFailure::Write(e))

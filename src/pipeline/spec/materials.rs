@@ -8,14 +8,14 @@ use serde_yaml::Value;
 use super::text::{first_segment, key_text, with_suggestion};
 use crate::kernel::Material;
 use crate::pipeline::input_error::InputError;
-use crate::pipeline::locate::key_position;
+use crate::pipeline::locate::{KeyIndex, key_position};
 use crate::pipeline::spelling::material_key;
 use crate::stages::params::MaterialSpec;
 
 /// The named materials, resolved.
 pub fn parse_materials(
     file: &str,
-    text: &str,
+    text: &KeyIndex,
     value: Option<&Value>,
 ) -> Result<BTreeMap<String, Material>, InputError> {
     let mut out = BTreeMap::new();

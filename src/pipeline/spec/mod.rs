@@ -8,6 +8,8 @@
 //!   integrator: verlet          # or paper
 //!   energy_ledger: true         # false: no energy audit, faster steps
 //!   guards: {every: 256}        # guard limits (kernel/guards.rs), each optional
+//!   max_steps: 10000000         # the work budget of one stage (pipeline/budget.rs) ...
+//!   max_memory: 4 GiB           # ... and of its model; neither enters a cache key
 //! materials:                    # named, referenced by stages, never copied
 //!   fault-rock:
 //!     preset: paper-table-6-1   # or paper-table-4-2-2; any field below overrides it
@@ -36,9 +38,13 @@ use std::sync::Arc;
 use serde_yaml::Value;
 
 use self::materials::parse_materials;
-use self::text::{check_size_and_nesting, is_identifier, key_text, unknown_field, with_suggestion};
+use self::text::{
+    check_node_budget, check_size_and_nesting, is_identifier, key_text, unknown_field,
+    with_suggestion,
+};
+use super::budget::{Budget, parse_budget};
 use super::input_error::InputError;
-use super::locate::key_position;
+use super::locate::{KeyIndex, key_position};
 use super::spelling::Spelling;
 use crate::stages::params::{Integration, ParamError, Params, Resolver};
 use crate::stages::{self, StageKind};
@@ -57,6 +63,8 @@ pub struct Pipeline {
     pub seed: u64,
     /// Stages in file order.
     pub stages: Vec<Stage>,
+    /// What each stage may spend (`defaults.max_steps`, `defaults.max_memory`).
+    pub budget: Budget,
 }
 
 /// A stage of a pipeline, resolved.
@@ -82,8 +90,10 @@ const TOP_LEVEL: [&str; 5] = ["pipeline", "seed", "defaults", "materials", "stag
 
 /// Parses pipeline text. `file` is how messages name the file.
 pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
-    let at = |path: &[&str]| key_position(text, path).unwrap_or((0, 0));
     check_size_and_nesting(file, text)?;
+    check_node_budget(file, text)?;
+    let index = KeyIndex::new(text);
+    let at = |path: &[&str]| key_position(&index, path).unwrap_or((0, 0));
     let root: Value = serde_yaml::from_str(text).map_err(|e| {
         let position = e
             .location()
@@ -108,10 +118,11 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
             );
         }
     }
-    let (name, seed) = name_and_seed(file, text, &root)?;
+    let (name, seed) = name_and_seed(file, &index, &root)?;
+    let (defaults, budget) = parse_defaults(file, &index, root.get("defaults"))?;
     let resolver = Resolver {
-        defaults: parse_defaults(file, text, root.get("defaults"))?,
-        materials: parse_materials(file, text, root.get("materials"))?,
+        defaults,
+        materials: parse_materials(file, &index, root.get("materials"))?,
     };
     let Some(Value::Mapping(stage_map)) = root.get("stages") else {
         return Err(InputError::at(
@@ -135,7 +146,7 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
     for (key, body) in stage_map {
         stages.push(parse_stage(
             file,
-            text,
+            &index,
             &key_text(key),
             body,
             materials,
@@ -147,13 +158,14 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
         file: file.to_string(),
         seed,
         stages,
+        budget,
     })
 }
 
 /// The pipeline's `pipeline:` name and `seed:`.
 fn name_and_seed(
     file: &str,
-    text: &str,
+    text: &KeyIndex,
     root: &serde_yaml::Mapping,
 ) -> Result<(String, u64), InputError> {
     let at = |path: &[&str]| key_position(text, path).unwrap_or((0, 0));
@@ -187,15 +199,17 @@ fn name_and_seed(
     Ok((name, seed))
 }
 
-/// The pipeline's `defaults:`: the integration group, checked.
+/// The pipeline's `defaults:`: the integration group and the budget, checked.
 fn parse_defaults(
     file: &str,
-    text: &str,
+    text: &KeyIndex,
     value: Option<&Value>,
-) -> Result<Integration, InputError> {
+) -> Result<(Integration, Budget), InputError> {
     let Some(value) = value else {
-        return Ok(Integration::default());
+        return Ok((Integration::default(), Budget::default()));
     };
+    let mut fields: Vec<&str> = stages::params::integration::FIELDS.to_vec();
+    fields.extend(BUDGET_FIELDS);
     let err = |e: ParamError| {
         let field = match unknown_field(&e.message) {
             Some(u) if e.path.is_empty() => u,
@@ -203,14 +217,21 @@ fn parse_defaults(
             _ => e.path.clone(),
         };
         let top_level = !field.contains('.');
-        let fields = &stages::params::integration::FIELDS;
         let message = with_suggestion(&e.message, top_level.then_some(&fields[..]));
         let mut path = vec!["defaults"];
         path.extend(field.split(['.', '[']).filter(|s| !s.is_empty()));
         InputError::at(file, key_position(text, &path).unwrap_or((0, 0)), message)
             .on_field(&format!("defaults.{field}"))
     };
-    let defaults: Integration = serde_path_to_error::deserialize(value.clone()).map_err(|e| {
+    let mut group = value.clone();
+    let (mut max_steps, mut max_memory) = (None, None);
+    if let Value::Mapping(m) = &mut group {
+        max_steps = m.remove("max_steps");
+        max_memory = m.remove("max_memory");
+    }
+    let budget = parse_budget(max_steps, max_memory)
+        .map_err(|(field, message)| err(ParamError::new(field, message)))?;
+    let defaults: Integration = serde_path_to_error::deserialize(group).map_err(|e| {
         let path = e.path().to_string();
         err(ParamError::new(
             if path == "." { "" } else { &path },
@@ -218,8 +239,11 @@ fn parse_defaults(
         ))
     })?;
     defaults.check().map_err(err)?;
-    Ok(defaults)
+    Ok((defaults, budget))
 }
+
+/// The budget's fields under `defaults:`.
+const BUDGET_FIELDS: [&str; 2] = ["max_steps", "max_memory"];
 
 /// A stage's `kind` and `needs`; `err` makes an error about a field of the stage.
 fn kind_and_needs(
@@ -264,7 +288,7 @@ fn kind_and_needs(
 
 fn parse_stage(
     file: &str,
-    text: &str,
+    text: &KeyIndex,
     stage_name: &str,
     body: &Value,
     materials: Option<&serde_yaml::Mapping>,

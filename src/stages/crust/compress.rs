@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::kernel::{Anchor, Motion};
 use crate::stages::params::{StageParams, parse_dynamic, positive};
+use crate::stages::plan::{Plan, PlanInput, check_speed, dynamic_base, num};
 use crate::stages::shared::rest::{RestParams, damp_to_rest};
 use crate::stages::shared::scene::Scene;
 use crate::stages::{ParamError, ProgressFn, StageError, StageInput, StageKind, StageOutput};
@@ -71,6 +72,7 @@ pub const KIND: StageKind = StageKind {
     ],
     dynamic: true,
     parse: parse_dynamic::<CompressParams>,
+    plan,
     run,
 };
 
@@ -180,6 +182,59 @@ fn anchor_walls(scene: &mut Scene, all: &[u32], radii: impl Fn(usize) -> f64, p:
             damping: p.wall_damping,
         });
     }
+}
+
+/// The densest cover of a plane by discs (hexagonal, pi/(2 sqrt 3)).
+const MAX_COVER: f64 = 0.9069;
+
+/// The walls checked; the shrinking at most the box's half diagonal over `rate`, then at
+/// most `rest.max_time`; the model handed on fills `width` x `height`.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let (integration, p) = input.dynamic::<CompressParams>()?;
+    let (model, mut work) = dynamic_base(input, integration)?;
+    for wall in WALLS {
+        model.has_group("needs", wall)?;
+    }
+    check_speed("rate", p.rate, model, integration)?;
+    let covered = model.disc_area / (p.width * p.height);
+    if !(covered.is_finite() && covered < MAX_COVER) {
+        return Err(ParamError::new(
+            "width",
+            format!(
+                "the discs ({:.4e} m^2) would cover {covered:.3e} of a {} x {} m box; discs \
+                 cannot cover more than {MAX_COVER} of it",
+                model.disc_area, p.width, p.height
+            ),
+        ));
+    }
+    if p.width >= model.x.1 - model.x.0 || p.height >= model.z.1 - model.z.0 {
+        return Err(ParamError::new(
+            "width",
+            format!(
+                "{} x {} m is not smaller than the packing's box ({:.4e} x {:.4e} m): nothing \
+                 to compress",
+                p.width,
+                p.height,
+                model.x.1 - model.x.0,
+                model.z.1 - model.z.0
+            ),
+        ));
+    }
+    let dt = integration.dt();
+    let half_diagonal = 0.5 * (model.x.1 - model.x.0).hypot(model.z.1 - model.z.0);
+    let what = format!(
+        "half the box's diagonal {half_diagonal:.4e} m / rate {} m/s =",
+        num(p.rate)
+    );
+    work.phase("rate", &what, half_diagonal / p.rate, dt);
+    work.phase("rest.max_time", "rest.max_time", p.rest.max_time, dt);
+    let mut shape = model.clone();
+    shape.x = (0.0, p.width);
+    shape.z = (0.0, p.height);
+    Ok(Plan {
+        model: Some(shape),
+        work,
+    })
 }
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::rupture_front::{CrackPoint, fit_line};
 use crate::kernel::BreakEvent;
 use crate::stages::params::{StageParams, parse_dynamic, positive};
+use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::shared::scene::{Scene, crack_figures};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::events::{ForceSeries, cracks_table};
@@ -69,6 +70,7 @@ pub const KIND: StageKind = StageKind {
     fields: &["beta_rate", "duration", "base", "lines", "line_height"],
     dynamic: true,
     parse: parse_dynamic::<FractureParams>,
+    plan,
     run,
 };
 
@@ -174,6 +176,19 @@ fn lower_beta(
         }
     }
     Ok(log)
+}
+
+/// The base group checked; at most `duration`.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let (integration, p) = input.dynamic::<FractureParams>()?;
+    let (model, mut work) = dynamic_base(input, integration)?;
+    model.has_group("base", &p.base)?;
+    for (k, &x) in p.lines.iter().enumerate() {
+        model.within_x(&format!("lines[{k}]"), x, 2.0)?;
+    }
+    model.within_z("line_height", p.line_height, 2.0)?;
+    work.phase("duration", "duration", p.duration, integration.dt());
+    Ok(Plan { model: None, work })
 }
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {

@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use super::placement::{frame, log_normal_radii, place, walls};
 use crate::kernel::{ElementSet, Motion};
 use crate::stages::params::{MaterialParam, StageParams, count, parse, positive};
+use crate::stages::plan::{ModelShape, Plan, PlanInput, Work, check_discs, model_memory};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::elements;
 use crate::tables::materials::divisions_table;
@@ -180,8 +181,61 @@ pub const KIND: StageKind = StageKind {
     ],
     dynamic: false,
     parse: parse::<PackingParams>,
+    plan,
     run,
 };
+
+/// The groups of a packing's elements.
+pub const GROUPS: &[&str] = &[
+    "inner",
+    "wall_bottom",
+    "wall_top",
+    "wall_left",
+    "wall_right",
+    "frame",
+];
+
+/// The packing's shape: its discs (radii scaled to fill `area_fraction` of the box), the
+/// wall ring of the enlarged box and the frame; the smallest disc's derived values checked.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let p: &PackingParams = input.params()?;
+    let material = p.material.resolved()?;
+    let enlarge = (p.area_fraction / p.loose_fraction).sqrt();
+    let (w, h) = (p.width * enlarge, p.height * enlarge);
+    let mean =
+        (p.area_fraction * p.width * p.height / (p.count as f64 * std::f64::consts::PI)).sqrt();
+    let smallest = mean * p.min_radius / p.mean_radius;
+    let min_mass = check_discs("min_radius", &material, smallest)?;
+    let rw = p.wall_radius * enlarge;
+    let walls = 2.0 * ((w / (2.0 * rw)).round() + 2.0) + 2.0 * (h / (2.0 * rw)).round();
+    if !(walls.is_finite() && walls < MAX_DISCS as f64) {
+        return Err(ParamError::new(
+            "wall_radius",
+            format!(
+                "{} m rings the {w:.4e} x {h:.4e} m box with {walls:e} walls, more than {MAX_DISCS}",
+                p.wall_radius
+            ),
+        ));
+    }
+    let elements = (p.count + p.frame_count) as u64 + walls as u64;
+    Ok(Plan {
+        model: Some(ModelShape {
+            elements,
+            pore_springs: 0,
+            pore_springs_exact: true,
+            groups: GROUPS,
+            x: (0.0, w),
+            z: (0.0, h),
+            spacing: 2.0 * mean,
+            material,
+            min_mass,
+            min_radius: smallest,
+            disc_area: p.area_fraction * p.width * p.height,
+            lattice: None,
+        }),
+        work: Work::model(model_memory(elements, 0), "count"),
+    })
+}
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: &PackingParams = input.params()?;

@@ -19,6 +19,7 @@ use crate::analysis::crust_fracture::{
 };
 use crate::kernel::{BreakEvent, Motion};
 use crate::stages::params::{StageParams, parse_dynamic, positive};
+use crate::stages::plan::{Plan, PlanInput, check_speed, dynamic_base, num};
 use crate::stages::shared::scene::{Scene, crack_figures};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::events::{ForceSeries, cracks_table};
@@ -111,6 +112,7 @@ pub const KIND: StageKind = StageKind {
     ],
     dynamic: true,
     parse: parse_dynamic::<ShearBoxParams>,
+    plan,
     run,
 };
 
@@ -228,6 +230,38 @@ fn shear(
         }
     }
     Ok(log)
+}
+
+/// Most bins of the crack-count histogram.
+const MAX_BINS: f64 = 1e6;
+
+/// The walls checked; the shear of `displacement` at `rate`.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let (integration, p) = input.dynamic::<ShearBoxParams>()?;
+    let (model, mut work) = dynamic_base(input, integration)?;
+    for wall in WALLS {
+        model.has_group("needs", wall)?;
+    }
+    let speed = p.rate.min(p.displacement.abs() / integration.dt());
+    check_speed("rate", speed, model, integration)?;
+    let duration = p.displacement.abs() / p.rate;
+    let bins = duration / p.bin;
+    if bins > MAX_BINS {
+        return Err(ParamError::new(
+            "bin",
+            format!(
+                "{} s cuts the {duration:.4e} s shear into {bins:.3e} bins, more than {MAX_BINS}",
+                p.bin
+            ),
+        ));
+    }
+    let what = format!(
+        "displacement {} m / rate {} m/s =",
+        num(p.displacement),
+        num(p.rate)
+    );
+    work.phase("rate", &what, duration, integration.dt());
+    Ok(Plan { model: None, work })
 }
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {

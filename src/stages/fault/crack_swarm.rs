@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::incite::{Method, RunLimits, RunLog, Site, run_cracking};
 use crate::kernel::StrengthScale;
 use crate::stages::params::{StageParams, parse_dynamic, positive};
+use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::shared::rest::{RestParams, damp_to_rest};
 use crate::stages::shared::scene::{Scene, crack_figures};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
@@ -97,6 +98,7 @@ pub const KIND: StageKind = StageKind {
     ],
     dynamic: true,
     parse: parse_dynamic::<CrackSwarmParams>,
+    plan,
     run,
 };
 
@@ -149,6 +151,32 @@ fn trigger(scene: &mut Scene, p: &CrackSwarmParams) {
             );
         }
     }
+}
+
+/// The sites checked against the model; per pair the settling and at most `rest.max_time`,
+/// then the trigger's run of at most `limits.duration`.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let (integration, p) = input.dynamic::<CrackSwarmParams>()?;
+    let (model, mut work) = dynamic_base(input, integration)?;
+    model.within_z("z", p.z, 1.0)?;
+    for (k, pair) in p.pairs.iter().enumerate() {
+        for (n, &x) in pair.iter().enumerate() {
+            model.within_x(&format!("pairs[{k}][{n}]"), x, 1.0)?;
+        }
+    }
+    for (n, &x) in p.watch.iter().enumerate() {
+        model.within_x(&format!("watch[{n}]"), x, 1.0)?;
+    }
+    for (n, &x) in p.trigger.iter().enumerate() {
+        model.within_x(&format!("trigger[{n}]"), x, 1.0)?;
+    }
+    let dt = integration.dt();
+    let mut pair = crate::stages::plan::Work::default();
+    pair.phase("settle_time", "settle_time", p.settle_time, dt);
+    pair.phase("rest.max_time", "rest.max_time", p.rest.max_time, dt);
+    work.phase("limits.duration", "limits.duration", p.limits.duration, dt);
+    let work = work.then(pair.repeated(p.pairs.len(), "pairs"));
+    Ok(Plan { model: None, work })
 }
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::kernel::{BreakCause, BreakEvent, PoreState, StrengthScale};
 use crate::stages::params::{count, positive};
+use crate::stages::plan::ModelShape;
 use crate::stages::shared::scene::Scene;
 use crate::stages::{ParamError, ProgressFn, StageError};
 use crate::tables::events::ForceSeries;
@@ -41,6 +42,14 @@ fn break_() -> Method {
 }
 
 impl Site {
+    /// Checks the site against the model it will be applied to (named `prefix.field`): a
+    /// place near the model, fewer pore springs than the model has.
+    pub fn plan(&self, prefix: &str, model: &ModelShape) -> Result<(), ParamError> {
+        model.within_x(&format!("{prefix}.x"), self.x, 1.0)?;
+        model.within_z(&format!("{prefix}.z"), self.z, 1.0)?;
+        model.has_pore_springs(&format!("{prefix}.count"), self.count)
+    }
+
     /// Checks the fields (named `prefix.field`).
     pub fn check(&self, prefix: &str) -> Result<(), ParamError> {
         if !(self.x.is_finite() && self.z.is_finite()) {

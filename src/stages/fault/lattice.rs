@@ -5,6 +5,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::kernel::{LatticeSupports, square_lattice};
 use crate::stages::params::{MaterialParam, StageParams, count, parse, positive};
+use crate::stages::plan::{
+    LatticeShape, ModelShape, Plan, PlanInput, Work, check_discs, model_memory,
+};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::elements;
 use crate::tables::materials::divisions_table;
@@ -87,8 +90,70 @@ pub const KIND: StageKind = StageKind {
     ],
     dynamic: false,
     parse: parse::<LatticeParams>,
+    plan,
     run,
 };
+
+/// The groups of a lattice's elements.
+pub const GROUPS: &[&str] = &["inner", "bottom", "top", "left", "right"];
+
+/// The lattice's shape: rows x columns discs, their derived values checked.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let p: &LatticeParams = input.params()?;
+    let material = p.material.resolved()?;
+    let spacing = p.spacing.unwrap_or(2.0 * p.radius);
+    let min_mass = check_discs("radius", &material, p.radius)?;
+    let x = (0.0, p.columns.saturating_sub(1) as f64 * spacing);
+    let z = (0.0, p.rows.saturating_sub(1) as f64 * spacing);
+    if !(x.1.is_finite() && z.1.is_finite()) {
+        let field = if p.spacing.is_some() {
+            "spacing"
+        } else {
+            "radius"
+        };
+        return Err(ParamError::new(
+            field,
+            format!("the lattice would span {} x {} m", x.1, z.1),
+        ));
+    }
+    let elements = p.rows as u64 * p.columns as u64;
+    let supports = LatticeSupports {
+        bottom_row: p.support_bottom,
+        top_row: p.support_top,
+        end_columns: p.support_end_columns,
+    };
+    let lattice = LatticeShape {
+        rows: p.rows,
+        columns: p.columns,
+        radius: p.radius,
+        spacing,
+        supports,
+    };
+    Ok(Plan {
+        model: Some(ModelShape {
+            elements,
+            pore_springs: 0,
+            pore_springs_exact: true,
+            groups: GROUPS,
+            x,
+            z,
+            spacing,
+            material,
+            min_mass,
+            min_radius: p.radius,
+            disc_area: elements as f64 * std::f64::consts::PI * p.radius * p.radius,
+            lattice: Some(lattice),
+        }),
+        work: Work::model(
+            model_memory(elements, 2 * elements),
+            if p.rows > p.columns {
+                "rows"
+            } else {
+                "columns"
+            },
+        ),
+    })
+}
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: &LatticeParams = input.params()?;

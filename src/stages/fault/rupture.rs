@@ -14,6 +14,7 @@ use super::rupture_figures::{End, MeasuredWaves, front_speed_figures, outcome_fi
 use crate::analysis::lattice_waves::lattice_waves;
 use crate::kernel::PoreState;
 use crate::stages::params::{StageParams, parse_dynamic, positive};
+use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::shared::scene::{Scene, crack_figures};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::events::cracks_table;
@@ -93,6 +94,7 @@ pub const KIND: StageKind = StageKind {
     ],
     dynamic: true,
     parse: parse_dynamic::<RuptureParams>,
+    plan,
     run,
 };
 
@@ -170,6 +172,24 @@ fn watched(scene: &Scene, spacing: f64, x_min: f64, x_max: f64) -> (Vec<String>,
         }
     }
     (names, watch)
+}
+
+/// The incitation and the barrier checked against the model; at most `limits.duration`.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let (integration, p) = input.dynamic::<RuptureParams>()?;
+    let (model, mut work) = dynamic_base(input, integration)?;
+    model.has_group("needs", "bottom")?;
+    p.incite.plan("incite", model)?;
+    if let Some(b) = &p.barrier {
+        model.within_x("barrier.start", b.start, 0.0)?;
+    }
+    work.phase(
+        "limits.duration",
+        "limits.duration",
+        p.limits.duration,
+        integration.dt(),
+    );
+    Ok(Plan { model: None, work })
 }
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {

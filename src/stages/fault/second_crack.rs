@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::incite::{Method, RunLimits, Site, run_cracking};
 use crate::kernel::{BreakCause, BreakEvent};
 use crate::stages::params::{StageParams, parse_dynamic, positive};
+use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::shared::rest::{RestParams, damp_to_rest};
 use crate::stages::shared::scene::Scene;
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
@@ -76,6 +77,7 @@ pub const KIND: StageKind = StageKind {
     ],
     dynamic: true,
     parse: parse_dynamic::<SecondCrackParams>,
+    plan,
     run,
 };
 
@@ -96,6 +98,29 @@ fn weaken(scene: &mut Scene, site: &Site) -> Vec<usize> {
         ..site.clone()
     };
     site.incite(scene).0
+}
+
+/// The first crack checked against the model; the settling, the rest and one trial of at
+/// most `limits.duration` per offset.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let (integration, p) = input.dynamic::<SecondCrackParams>()?;
+    let (model, mut work) = dynamic_base(input, integration)?;
+    model.has_group("needs", "bottom")?;
+    p.first.plan("first", model)?;
+    let dt = integration.dt();
+    for (k, &offset) in p.offsets.iter().enumerate() {
+        model.within_x(
+            &format!("offsets[{k}]"),
+            p.first.x + offset as f64 * model.spacing,
+            0.0,
+        )?;
+    }
+    let mut trials = crate::stages::plan::Work::default();
+    trials.phase("limits.duration", "limits.duration", p.limits.duration, dt);
+    work.phase("settle_time", "settle_time", p.settle_time, dt);
+    work.phase("rest.max_time", "rest.max_time", p.rest.max_time, dt);
+    let work = work.then(trials.repeated(p.offsets.len(), "offsets"));
+    Ok(Plan { model: None, work })
 }
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {

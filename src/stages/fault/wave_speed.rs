@@ -21,6 +21,7 @@ use super::wave_measure::{CASES, layout, measure, prepared};
 use crate::analysis::lattice_waves::{LatticeWaves, lattice_waves};
 use crate::analysis::rupture_front::{CrackPoint, LineFit, fit_line};
 use crate::stages::params::{ParamError, StageParams, parse_dynamic, positive};
+use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::shared::scene::{MODEL_TABLES, Scene};
 use crate::stages::{StageError, StageInput, StageKind, StageOutput};
 use crate::tables::summary::Figures;
@@ -150,8 +151,46 @@ pub const KIND: StageKind = StageKind {
     ],
     dynamic: true,
     parse: parse_dynamic::<WaveSpeedParams>,
+    plan,
     run,
 };
+
+/// The source and at least three stations inside the model (as `layout` places them); one
+/// run per case of `duration` (default: four times the farthest station's P-wave time).
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let (integration, p) = input.dynamic::<WaveSpeedParams>()?;
+    let (model, mut work) = dynamic_base(input, integration)?;
+    let (x_min, x_max) = model.x;
+    let source = p.source.unwrap_or(x_min + 0.2 * (x_max - x_min));
+    model.within_x("source", source, 0.0)?;
+    let distances: Vec<f64> = match &p.stations {
+        Some(s) => s.clone(),
+        None => (1..=10).map(|k| 50.0 * k as f64).collect(),
+    };
+    let inside: Vec<f64> = distances
+        .iter()
+        .copied()
+        .filter(|&d| source + d < x_max - model.spacing)
+        .collect();
+    if inside.len() < 3 {
+        return Err(ParamError::new(
+            "stations",
+            format!(
+                "{} of the stations lie inside the model beyond source x = {source} m (it ends \
+                 at x = {x_max} m); it needs 3",
+                inside.len()
+            ),
+        ));
+    }
+    let farthest = inside.iter().copied().fold(0.0, f64::max);
+    let duration = p
+        .duration
+        .unwrap_or(4.0 * farthest / model.material.p_wave_speed());
+    let mut one = crate::stages::plan::Work::default();
+    one.phase("duration", "duration", duration, integration.dt());
+    work = work.then(one.repeated(CASES.len(), "cases"));
+    Ok(Plan { model: None, work })
+}
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let (integration, p) = input.dynamic::<WaveSpeedParams>()?;

@@ -184,6 +184,13 @@ impl MaterialParam {
         Ok(())
     }
 
+    /// The values for a stage's plan (the pipeline resolved them while parsing).
+    pub fn resolved(&self) -> Result<Material, ParamError> {
+        self.get()
+            .copied()
+            .ok_or_else(|| ParamError::new("material", "not resolved"))
+    }
+
     /// The values (a stage reads them in `run`, after the pipeline resolved them).
     pub fn get(&self) -> Option<&Material> {
         match self {

@@ -4,8 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::kernel::PoreSpringSet;
+use crate::kernel::{ElementSet, Material, PoreSpringSet, square_lattice};
 use crate::stages::params::{StageParams, parse};
+use crate::stages::plan::{Plan, PlanInput, Work, model_memory};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::elements;
 use crate::tables::materials::{divisions_table, materials_from};
@@ -48,8 +49,57 @@ pub const KIND: StageKind = StageKind {
     fields: &["alpha", "between_supports"],
     dynamic: false,
     parse: parse::<BondParams>,
+    plan,
     run,
 };
+
+/// The pore springs of a bond stage: 2.4.1's rule, then none between two support elements
+/// unless `between_supports`.
+fn bonded(e: &ElementSet, materials: &[Material], between_supports: bool) -> PoreSpringSet {
+    let mut pores = PoreSpringSet::bond(e, materials);
+    if !between_supports {
+        let support = |k: u32| e.motion[k as usize].is_support();
+        let (i, j) = (pores.i.clone(), pores.j.clone());
+        pores.retain(|k| !(support(i[k]) && support(j[k])));
+    }
+    pores
+}
+
+/// Lattices up to this many elements are bonded while planning, to count their pore springs
+/// exactly (a few milliseconds); larger models get an upper bound.
+const EXACT_UP_TO: u64 = 1_000_000;
+
+/// The model with its pore springs: counted exactly on a lattice (rebuilt and bonded by the
+/// same functions `run` uses), bounded above by three per element (a hexagonal packing's
+/// coordination of six) on a packing.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let p: &BondParams = input.params()?;
+    let mut model = input.model()?.clone();
+    let mut material = model.material;
+    if let Some(alpha) = p.alpha {
+        material.bond_reach = alpha;
+    }
+    model.material = material;
+    match model.lattice {
+        Some(l) if model.elements <= EXACT_UP_TO => {
+            let lattice = square_lattice(
+                l.rows, l.columns, l.radius, l.spacing, l.supports, 0, &material,
+            );
+            let pores = bonded(&lattice.elements, &[material], p.between_supports);
+            model.pore_springs = pores.len() as u64;
+            model.pore_springs_exact = true;
+        }
+        _ => {
+            model.pore_springs = model.elements.saturating_mul(3);
+            model.pore_springs_exact = false;
+        }
+    }
+    let memory = model_memory(model.elements, model.pore_springs);
+    Ok(Plan {
+        model: Some(model),
+        work: Work::model(memory, "alpha"),
+    })
+}
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let p: &BondParams = input.params()?;
@@ -65,12 +115,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     }
     e.validate(materials.len())
         .map_err(|e| StageError::new(format!("bond: {e}")))?;
-    let mut pores = PoreSpringSet::bond(&e, &materials);
-    if !p.between_supports {
-        let support = |k: u32| e.motion[k as usize].is_support();
-        let (i, j) = (pores.i.clone(), pores.j.clone());
-        pores.retain(|k| !(support(i[k]) && support(j[k])));
-    }
+    let pores = bonded(&e, &materials, p.between_supports);
     let free = e.motion.iter().filter(|m| !m.is_support()).count().max(1);
     let mut per_element = vec![0u32; e.len()];
     for k in 0..pores.len() {

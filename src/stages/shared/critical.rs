@@ -20,6 +20,7 @@ use super::demand::{Demand, fracture_demand};
 use super::scene::Scene;
 use crate::kernel::{BreakEvent, Material};
 use crate::stages::params::{Integration, StageParams, parse_dynamic, positive};
+use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::events::cracks_table;
 use crate::tables::summary::Figures;
@@ -133,6 +134,7 @@ pub const KIND: StageKind = StageKind {
     ],
     dynamic: true,
     parse: parse_dynamic::<CriticalParams>,
+    plan,
     run,
 };
 
@@ -205,6 +207,18 @@ fn ramp(
         },
         value_at(steps)
     )))
+}
+
+/// At most one ramp of `ramp_time` per parameter lowered.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let (integration, p) = input.dynamic::<CriticalParams>()?;
+    let (_, mut work) = dynamic_base(input, integration)?;
+    if p.method != Method::Static {
+        for _ in &p.apply {
+            work.phase("ramp_time", "ramp_time", p.ramp_time, integration.dt());
+        }
+    }
+    Ok(Plan { model: None, work })
 }
 
 fn run(input: &StageInput) -> Result<StageOutput, StageError> {

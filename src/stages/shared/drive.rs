@@ -16,6 +16,7 @@ use super::rest::{RestDecay, RestParams, damp_to_rest};
 use super::scene::Scene;
 use super::support_motion::Drive;
 use crate::stages::params::{StageParams, parse_dynamic, positive};
+use crate::stages::plan::{Plan, PlanInput, check_speed, dynamic_base, num};
 use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::events::ForceSeries;
 use crate::tables::summary::Figures;
@@ -139,8 +140,35 @@ const fn drive_kind(name: &'static str, run: crate::stages::RunFn) -> StageKind 
         fields: FIELDS,
         dynamic: true,
         parse: parse_dynamic::<DriveParams>,
+        plan,
         run,
     }
+}
+
+/// The drive's groups checked against the model; its steps: the drive, then at most
+/// `rest.max_time` damped.
+fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
+    let (integration, p) = input.dynamic::<DriveParams>()?;
+    let (model, mut work) = dynamic_base(input, integration)?;
+    model.has_group("driven", &p.driven)?;
+    model.has_group("opposite", &p.opposite)?;
+    for (k, group) in p.ends.iter().enumerate() {
+        model.has_group(&format!("ends[{k}]"), group)?;
+    }
+    // the drive takes whole steps: a displacement shorter than one step's travel is done in one
+    let speed = p.rate.min(p.displacement.abs() / integration.dt());
+    check_speed("rate", speed, model, integration)?;
+    model.within_size("displacement", p.displacement)?;
+    let dt = integration.dt();
+    let drive = p.displacement.abs() / p.rate;
+    let what = format!(
+        "displacement {} m / rate {} m/s =",
+        num(p.displacement),
+        num(p.rate)
+    );
+    work.phase("rate", &what, drive, dt);
+    work.phase("rest.max_time", "rest.max_time", p.rest.max_time, dt);
+    Ok(Plan { model: None, work })
 }
 
 /// The `press` kind: the driven group moves along z.
