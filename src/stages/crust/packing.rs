@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-use super::placement::{frame, log_normal_radii, place, walls};
+use super::placement::{frame, kept_share, log_normal_radii, place, walls};
 use crate::kernel::{ElementSet, Motion};
 use crate::stages::params::{MaterialParam, StageParams, count, parse, positive};
 use crate::stages::plan::{ModelShape, Plan, PlanInput, Work, check_discs, model_memory};
@@ -195,6 +195,9 @@ pub const GROUPS: &[&str] = &[
     "frame",
 ];
 
+/// Most radii drawn for a packing (about a second of sampling per 1e8).
+const MAX_DRAWS: f64 = 1e9;
+
 /// The packing's shape: its discs (radii scaled to fill `area_fraction` of the box), the
 /// wall ring of the enlarged box and the frame; the smallest disc's derived values checked.
 fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
@@ -204,6 +207,18 @@ fn plan(input: &PlanInput) -> Result<Plan, ParamError> {
     let (w, h) = (p.width * enlarge, p.height * enlarge);
     let mean =
         (p.area_fraction * p.width * p.height / (p.count as f64 * std::f64::consts::PI)).sqrt();
+    let share = kept_share(p.mean_radius, p.sd_radius, p.min_radius, p.max_radius);
+    let draws = p.count as f64 / share;
+    if !(draws.is_finite() && draws <= MAX_DRAWS) {
+        return Err(ParamError::new(
+            "min_radius",
+            format!(
+                "only {share:.3e} of the log-normal radii (mean {}, sd {}) fall within [{}, {}] \
+                 m: {draws:.3e} draws for {} discs, more than {MAX_DRAWS:e}; widen the range",
+                p.mean_radius, p.sd_radius, p.min_radius, p.max_radius, p.count
+            ),
+        ));
+    }
     let smallest = mean * p.min_radius / p.mean_radius;
     let min_mass = check_discs("min_radius", &material, smallest)?;
     let rw = p.wall_radius * enlarge;

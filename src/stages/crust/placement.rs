@@ -31,6 +31,26 @@ pub fn log_normal_radii(
     radii
 }
 
+/// The share of the log-normal draws of mean `mu` and standard deviation `sigma` (4.2.1) that
+/// fall within [lo, hi]: the draws `log_normal_radii` keeps, so it draws about n / share.
+pub fn kept_share(mu: f64, sigma: f64, lo: f64, hi: f64) -> f64 {
+    let zeta = (1.0 + sigma * sigma / (mu * mu)).ln().sqrt();
+    let lambda = mu.ln() - 0.5 * zeta * zeta;
+    let cdf = |r: f64| 0.5 * (1.0 + erf((r.ln() - lambda) / (zeta * std::f64::consts::SQRT_2)));
+    cdf(hi) - cdf(lo)
+}
+
+/// The error function (Abramowitz and Stegun 7.1.26, within 1.5e-7).
+fn erf(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let y = 1.0 - poly * (-x * x).exp();
+    if x < 0.0 { -y } else { y }
+}
+
 /// Places discs of `radii`, largest first, at seeded uniform positions in a `w` x `h` box
 /// where they overlap none placed before; returns (x, z, r) in placement order.
 pub fn place(
@@ -151,5 +171,27 @@ pub fn frame(
         };
         e.push(x, z, r, 0, material, Motion::FIXED);
         groups.push("frame");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_kept_share_is_the_log_normal_probability_of_the_range() {
+        assert!((erf(0.5) - 0.520_499_877_8).abs() < 2e-7);
+        assert!((erf(-1.0) + 0.842_700_792_9).abs() < 2e-7);
+        let (mu, sigma) = (3.0, 0.8);
+        assert!((kept_share(mu, sigma, 1e-9, 1e9) - 1.0).abs() < 1e-6);
+        // half the draws lie above the median exp(lambda)
+        let zeta2 = (1.0 + sigma * sigma / (mu * mu)).ln();
+        let median = (mu.ln() - 0.5 * zeta2).exp();
+        assert!((kept_share(mu, sigma, median, 1e9) - 0.5).abs() < 1e-6);
+        // and the sampler keeps that share of its draws
+        let mut rng = <ChaCha8Rng as rand_chacha::rand_core::SeedableRng>::seed_from_u64(5);
+        let all = log_normal_radii(&mut rng, 100_000, mu, sigma, 1e-9, 1e9);
+        let kept = all.iter().filter(|&&r| (2.0..=4.0).contains(&r)).count() as f64;
+        assert!((kept / 1e5 - kept_share(mu, sigma, 2.0, 4.0)).abs() < 0.005);
     }
 }
