@@ -49,7 +49,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         return Err(CliError::BadInput(
             InputError::at(
                 &loaded.pipeline.file,
-                (0, 0),
+                loaded.pipeline.name_position,
                 format!(
                     "{} belongs to {owner}, which also names its pipeline '{}': give this file \
                      another 'pipeline:' name, or pass --results DIR",

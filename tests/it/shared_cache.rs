@@ -192,7 +192,9 @@ fn results_go_beside_the_project_linked_relatively_and_one_name_has_one_owner() 
     assert_eq!(r.code, 2, "{}", r.describe());
     assert!(
         r.stderr
-            .contains("results/demo belongs to pipelines/demo.yaml")
+            .starts_with("error: pipelines/copy.yaml:1:1: field 'pipeline': ")
+            && r.stderr
+                .contains("results/demo belongs to pipelines/demo.yaml")
             && r.stderr.contains("--results DIR"),
         "{}",
         r.describe()

@@ -57,6 +57,8 @@ pub use self::text::MAX_FILE_BYTES;
 pub struct Pipeline {
     /// Its name.
     pub name: String,
+    /// Where its `pipeline:` key stands in the file (line, column).
+    pub name_position: (usize, usize),
     /// The file as named by the user (for messages).
     pub file: String,
     /// The pipeline seed.
@@ -155,6 +157,7 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
     }
     Ok(Pipeline {
         name,
+        name_position: at(&["pipeline"]),
         file: file.to_string(),
         seed,
         stages,
