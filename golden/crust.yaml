@@ -5,7 +5,7 @@ experiment: crust fracture, sections 4 and 5
 figures:
 - stage: crust
   figure: outputs_sha256
-  value: ac68d46ea518ac6f3f53a9ac030459b1ca3b4cb3deb086764d9d44ed73012548
+  value: 963df5730d49d7b0c525dedcb556d5d7893fe6a878c4be9e3c67d0bff13777de
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the default seed''s bytes; other seeds give other packings'
 - stage: crust

@@ -5,22 +5,22 @@ experiment: rupture experiments, sections 6 and 7
 figures:
 - stage: fault
   figure: outputs_sha256
-  value: 5d5115debb596e13ec3c01dfb7281129d2085c640ec3d48db5a065e33e459fc0
+  value: 1b6b554494be368c52708322074ae244395d845edf3375ebb9ff1fae7bfd5b39
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the same for every seed'
 - stage: fault-bonds
   figure: outputs_sha256
-  value: f266fb4cfb1e1f1314148a6c54f275cf2802a644bcaeed3d8ea3f77e3ad08899
+  value: 2008991d88bbbf5d8146cfa5d14a57a053f5a8f79706bebaa4cb1688a54ea6f3
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the same for every seed'
 - stage: printed-fault
   figure: outputs_sha256
-  value: 61b889c369c3463d0e6e4a188fd7218d57d4db0c207cbcde28dca667ead247a5
+  value: 93bf4b195c6d14ff2bec659c7b522d1da2ec573a9a5c33e0132f706557edf1a0
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the same for every seed'
 - stage: printed-bonds
   figure: outputs_sha256
-  value: e6bc74e0fd7928ed04530e37cc14f4262937353448a3dee3c81d13c859b0ccbc
+  value: a9e0fe9215427219bc39ef8346fc3bcabb6aecb134198e8e987c726b6153d4de
   unit: ''
   reason: 'exact: bit-identical on 1 and 2 threads (tests); the same for every seed'
 - stage: fault-critical

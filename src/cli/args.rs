@@ -14,11 +14,19 @@ fn count_1_to_1024(text: &str) -> Result<usize, String> {
     }
 }
 
+/// `--version`: the crate's version and the code fingerprint that the cache keys cover.
+pub const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (code fingerprint ",
+    env!("EDEM_CODE_FINGERPRINT"),
+    ")"
+);
+
 /// The `edem-pipe` command line.
 #[derive(Parser)]
 #[command(
     name = "edem-pipe",
-    version,
+    version = VERSION,
     about = "EDEM fracture and rupture experiments as a cached pipeline"
 )]
 pub struct Cli {
@@ -59,6 +67,9 @@ pub enum Command {
         /// parent of the file's `pipelines/` folder, else the file's folder).
         #[arg(long)]
         results: Option<PathBuf>,
+        /// Print the run as JSON (README, "JSON output") instead of the run table.
+        #[arg(long)]
+        json: bool,
     },
     /// What would run and why, without running.
     Status {
@@ -67,14 +78,23 @@ pub enum Command {
         /// Cache directory.
         #[arg(long)]
         cache: Option<PathBuf>,
+        /// Exit 1 if any stage would run (like `git diff --exit-code`).
+        #[arg(long)]
+        exit_code: bool,
+        /// Print the status as JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// The stages and what they need.
     Dag {
         /// The pipeline file.
         pipeline: PathBuf,
         /// Graphviz dot instead of text.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "json")]
         dot: bool,
+        /// Print the graph as JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// A cached stage: manifest, tables and schemas, summary row.
     Show {
@@ -85,6 +105,38 @@ pub enum Command {
         /// Cache directory.
         #[arg(long)]
         cache: Option<PathBuf>,
+        /// Print the stage as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The recorded runs of a pipeline on its cache, oldest first.
+    Runs {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+        /// Print the runs as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// What changed between two recorded runs: parameters and figures, old -> new.
+    Diff {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// The older run: an id from `runs`, or -N for the N-th last (default: the one before
+        /// the last).
+        #[arg(allow_hyphen_values = true)]
+        run_a: Option<String>,
+        /// The newer run (default: the last).
+        #[arg(allow_hyphen_values = true)]
+        run_b: Option<String>,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+        /// Print the differences as JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// Removes objects that none of the given pipelines reference, and leftover temporaries.
     Gc {
@@ -103,8 +155,16 @@ pub enum Command {
         #[command(subcommand)]
         action: GoldenAction,
     },
-    /// Stability bound of the paper's section-6 fault model (Table 6.1) for a time step.
+    /// Stability bound of a pipeline's stage (from the model it starts from, in the cache), or
+    /// of the paper's section-6 fault model (Table 6.1) for a time step.
     Timestep {
+        /// A pipeline file: give the bound of one of its stages.
+        pipeline: Option<PathBuf>,
+        /// The stage of the pipeline.
+        stage: Option<String>,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
         /// Rows of the square lattice.
         #[arg(long, default_value_t = 5)]
         rows: usize,
@@ -153,6 +213,9 @@ pub struct GoldenOptions {
     /// Cache directory (default: $EDEM_PIPE_CACHE, else .edem-pipe/ beside the pipeline).
     #[arg(long)]
     pub cache: Option<PathBuf>,
+    /// Print the comparison as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `--integrator`.

@@ -21,6 +21,8 @@ pub struct GoldenArgs {
     pub threads: usize,
     /// Rewrite instead of compare.
     pub update: bool,
+    /// `--json`.
+    pub json: bool,
 }
 
 /// Runs `golden check` or `golden update`.
@@ -68,13 +70,17 @@ pub fn golden(args: &GoldenArgs) -> Result<(), CliError> {
     }
     let rows = compare(&files, &objects);
     let failed = rows.iter().filter(|r| !r.pass).count();
-    print(&format!(
-        "{}{} figures in {} golden files: {} pass, {failed} FAIL\n",
-        table(&rows),
-        rows.len(),
-        files.len(),
-        rows.len() - failed
-    ))?;
+    if args.json {
+        print(&golden_json(&loaded.pipeline.name, &rows, files.len()))?;
+    } else {
+        print(&format!(
+            "{}{} figures in {} golden files: {} pass, {failed} FAIL\n",
+            table(&rows),
+            rows.len(),
+            files.len(),
+            rows.len() - failed
+        ))?;
+    }
     if failed > 0 {
         Err(CliError::GoldenFailed(failed))
     } else {
@@ -113,4 +119,43 @@ fn write(path: &Path, file: &GoldenFile) -> std::io::Result<()> {
     let temp = path.with_extension("yaml.tmp");
     std::fs::write(&temp, format!("{header}{text}"))?;
     std::fs::rename(&temp, path)
+}
+
+/// `golden check --json` (`edem-pipe.golden/1`).
+fn golden_json(
+    pipeline: &str,
+    rows: &[crate::pipeline::golden::check::Row],
+    files: usize,
+) -> String {
+    use crate::pipeline::golden::file::Value;
+    let value = |v: &Value| match v {
+        Value::Number(x) if x.is_finite() => serde_json::json!(x),
+        Value::Number(_) => serde_json::Value::Null,
+        Value::Text(t) => serde_json::json!(t),
+    };
+    let list: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|r| {
+            let (stage, figure) = r.name.split_once('.').unwrap_or((&r.name, ""));
+            serde_json::json!({
+                "file": r.file,
+                "stage": stage,
+                "figure": figure,
+                "golden": value(&r.golden),
+                "now": r.now.as_ref().map(value),
+                "difference": r.difference,
+                "tolerance": r.tolerance,
+                "pass": r.pass,
+            })
+        })
+        .collect();
+    let failed = rows.iter().filter(|r| !r.pass).count();
+    super::json::pretty(&serde_json::json!({
+        "format": "edem-pipe.golden/1",
+        "pipeline": pipeline,
+        "files": files,
+        "pass": rows.len() - failed,
+        "fail": failed,
+        "figures": list,
+    }))
 }

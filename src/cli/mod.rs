@@ -6,6 +6,8 @@ pub mod args;
 pub mod dag;
 pub mod gc;
 pub mod golden;
+pub mod history;
+pub mod json;
 pub mod progress;
 pub mod run;
 pub mod show;
@@ -51,6 +53,9 @@ pub enum CliError {
     #[error("{0} of the stages failed")]
     StagesFailed(usize),
     /// Golden figures moved out of their tolerance (the table says which).
+    /// `status --exit-code`: this many stages would run.
+    #[error("{0} stages would run")]
+    Stale(usize),
     #[error("{0} golden figures FAIL")]
     GoldenFailed(usize),
     /// A stage that is not in the cache.
@@ -251,6 +256,7 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             cache,
             quiet,
             results,
+            json,
         } => run::run(&run::RunArgs {
             pipeline,
             only,
@@ -261,8 +267,15 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             cache,
             quiet,
             results,
+            json,
+            exit_code: false,
         }),
-        Command::Status { pipeline, cache } => run::run(&run::RunArgs {
+        Command::Status {
+            pipeline,
+            cache,
+            exit_code,
+            json,
+        } => run::run(&run::RunArgs {
             pipeline,
             only: vec![],
             force: vec![],
@@ -272,13 +285,45 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             cache,
             quiet: false,
             results: None,
+            json,
+            exit_code,
         }),
-        Command::Dag { pipeline, dot } => print(&dag::dag(&load(&pipeline, None)?, dot)),
+        Command::Dag {
+            pipeline,
+            dot,
+            json,
+        } => {
+            let loaded = load(&pipeline, None)?;
+            print(&if json {
+                json::dag(&loaded)
+            } else {
+                dag::dag(&loaded, dot)
+            })
+        }
         Command::Show {
             pipeline,
             stage,
             cache,
-        } => print(&show::show(&pipeline, &stage, cache.as_deref())?),
+            json,
+        } => print(&show::show(&pipeline, &stage, cache.as_deref(), json)?),
+        Command::Runs {
+            pipeline,
+            cache,
+            json,
+        } => print(&history::runs(&pipeline, cache.as_deref(), json)?),
+        Command::Diff {
+            pipeline,
+            run_a,
+            run_b,
+            cache,
+            json,
+        } => print(&history::diff(
+            &pipeline,
+            run_a.as_deref(),
+            run_b.as_deref(),
+            cache.as_deref(),
+            json,
+        )?),
         Command::Gc {
             pipelines,
             cache,
@@ -295,13 +340,26 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
                 cache: options.cache,
                 threads: threads(options.threads),
                 update,
+                json: options.json,
             })
+        }
+        Command::Timestep {
+            pipeline: Some(pipeline),
+            stage,
+            cache,
+            ..
+        } => {
+            let stage = stage.ok_or_else(|| {
+                CliError::Usage("timestep PIPELINE STAGE: name the stage".to_string())
+            })?;
+            print(&timestep::of_stage(&pipeline, &stage, cache.as_deref())?)
         }
         Command::Timestep {
             rows,
             columns,
             dt,
             integrator,
+            ..
         } => print(&timestep::timestep(
             rows,
             columns,

@@ -27,6 +27,10 @@ pub struct RunArgs {
     pub quiet: bool,
     /// `--results`.
     pub results: Option<PathBuf>,
+    /// `--json`.
+    pub json: bool,
+    /// `status --exit-code`: stale stages make it exit 1.
+    pub exit_code: bool,
 }
 
 /// Runs a pipeline and prints the run table; stages that failed make it an error.
@@ -60,13 +64,15 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             .on_field("pipeline"),
         ));
     }
-    let quiet = args.quiet;
+    // `status` and `--dry-run` print their list once, as the table; a run logs each stage as
+    // it settles (to stderr), then prints the table.
+    let quiet = args.quiet || args.dry_run || args.json;
     let log = move |line: &str| {
         if !quiet {
             note(line);
         }
     };
-    let progress = super::progress::Progress::new(args.quiet || args.dry_run);
+    let progress = super::progress::Progress::new(args.quiet || args.dry_run || args.json);
     let advance = |stage: &str, done: u64, total: u64| progress.advance(stage, done, total);
     let reports = executor::run(
         &loaded.pipeline,
@@ -76,21 +82,77 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         &log,
         &advance,
     )?;
-    print(&run_table(&reports))?;
-    match reports
+    if let Some(results) = &options.results {
+        write_figures(results, &loaded, &args.pipeline, &reports)?;
+    }
+    if args.json {
+        print(&super::json::run(&loaded.pipeline, &reports, args.dry_run))?;
+    } else {
+        print(&run_table(&reports))?;
+    }
+    let failed = reports
         .iter()
         .filter(|r| matches!(r.status, Status::Failed(..)))
-        .count()
-    {
-        0 => Ok(()),
-        n => Err(CliError::StagesFailed(n)),
+        .count();
+    let stale = reports
+        .iter()
+        .filter(|r| matches!(r.status, Status::WouldRun(..)))
+        .count();
+    match (failed, stale) {
+        (0, 0) => Ok(()),
+        (0, n) if args.exit_code => Err(CliError::Stale(n)),
+        (0, _) => Ok(()),
+        (n, _) => Err(CliError::StagesFailed(n)),
     }
 }
 
-/// The run table: stage, status, wall seconds, and the key figure and reason.
+/// `results/<pipeline>/figures.parquet` of the stages that finished, with the golden
+/// comparison where the project's `golden/` folder pins them.
+fn write_figures(
+    results: &std::path::Path,
+    loaded: &super::Loaded,
+    file: &std::path::Path,
+    reports: &[StageReport],
+) -> Result<(), CliError> {
+    let objects: Vec<(String, PathBuf)> = reports
+        .iter()
+        .filter(|r| {
+            matches!(
+                r.status,
+                Status::Cached | Status::CachedByAnotherRun | Status::Ran(_)
+            )
+        })
+        .map(|r| (r.stage.clone(), loaded.store.object_dir(&r.key)))
+        .collect();
+    let golden = results.parent().map(|p| p.join("golden"));
+    crate::pipeline::figures::write_run_table(
+        &results.join(&loaded.pipeline.name),
+        &loaded.pipeline.name,
+        file,
+        &objects,
+        golden.as_deref(),
+    )
+    .map_err(|error| CliError::Io {
+        path: results
+            .join(&loaded.pipeline.name)
+            .join("figures.parquet")
+            .display()
+            .to_string(),
+        error,
+    })
+}
+
+/// The run table: stage, status, wall seconds, and the key figure and reason; the stage
+/// column as wide as the longest name.
 pub fn run_table(reports: &[StageReport]) -> String {
+    let width = reports
+        .iter()
+        .map(|r| r.stage.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(16);
     let mut out = format!(
-        "{:<16} {:<10} {:>9}  key figure / reason\n",
+        "{:<width$} {:<10} {:>9}  key figure / reason\n",
         "stage", "status", "seconds"
     );
     for r in reports {
@@ -104,7 +166,7 @@ pub fn run_table(reports: &[StageReport]) -> String {
         };
         let _ = writeln!(
             out,
-            "{:<16} {:<10} {:>9.3}  {}",
+            "{:<width$} {:<10} {:>9.3}  {}",
             r.stage, status, r.seconds, detail
         );
     }

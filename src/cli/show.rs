@@ -9,7 +9,12 @@ use crate::pipeline::executor::{self, Status, load_tables, read_manifest};
 use crate::tables::summary::{self, Declaration, Value};
 
 /// What the cache holds for a stage, as text.
-pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Result<String, CliError> {
+pub fn show(
+    pipeline: &Path,
+    stage: &str,
+    cache: Option<&Path>,
+    json: bool,
+) -> Result<String, CliError> {
     let loaded = load(pipeline, cache)?;
     check_stage_names(&loaded, &[stage.to_string()], "show")?;
     let reports = executor::plan(
@@ -34,6 +39,9 @@ pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Result<String
     };
     let manifest = read_manifest(&dir).map_err(io)?;
     let tables = load_tables(&dir).map_err(io)?;
+    if json {
+        return Ok(show_json(stage, &report.key, &dir, manifest, &tables));
+    }
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -50,7 +58,10 @@ pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Result<String
     for t in &tables {
         let _ = writeln!(out, "table {} ({} rows)", t.name, t.batch.num_rows());
         for f in t.batch.schema().fields() {
-            let _ = writeln!(out, "  {:<20} {}", f.name(), f.data_type());
+            let unit = f.metadata().get(crate::tables::UNIT_KEY);
+            let unit = unit.map(|u| format!(" [{u}]")).unwrap_or_default();
+            let null = if f.is_nullable() { ", nullable" } else { "" };
+            let _ = writeln!(out, "  {:<20} {}{null}{unit}", f.name(), f.data_type());
         }
     }
     let declared: Vec<Declaration> =
@@ -62,6 +73,8 @@ pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Result<String
                 Some(Value::Number(v)) => v.to_string(),
                 Some(Value::Count(c)) => c.to_string(),
                 Some(Value::Text(t)) => t,
+                Some(Value::Bool(b)) => summary::yes_no(b).to_string(),
+                Some(Value::Missing) => "n/a (not measured)".to_string(),
                 None => format!("({})", f.data_type()),
             };
             let d = declared.iter().find(|d| &d.name == f.name());
@@ -75,4 +88,46 @@ pub fn show(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Result<String
         }
     }
     Ok(out)
+}
+
+/// `show --json` (`edem-pipe.show/1`): the manifest, each table's columns (name, type,
+/// nullable, unit) and rows, and the figures.
+fn show_json(
+    stage: &str,
+    key: &str,
+    dir: &Path,
+    manifest: serde_json::Value,
+    tables: &[crate::tables::Table],
+) -> String {
+    use serde_json::json;
+    let tables: Vec<serde_json::Value> = tables
+        .iter()
+        .map(|t| {
+            let columns: Vec<serde_json::Value> = t
+                .batch
+                .schema()
+                .fields()
+                .iter()
+                .map(|f| {
+                    json!({
+                        "name": f.name(),
+                        "type": f.data_type().to_string(),
+                        "nullable": f.is_nullable(),
+                        "unit": f.metadata().get(crate::tables::UNIT_KEY),
+                    })
+                })
+                .collect();
+            json!({"name": t.name, "rows": t.batch.num_rows(), "columns": columns})
+        })
+        .collect();
+    let figures = crate::pipeline::figures::of_object(stage, dir);
+    super::json::pretty(&json!({
+        "format": "edem-pipe.show/1",
+        "stage": stage,
+        "key": key,
+        "object": dir.display().to_string(),
+        "manifest": manifest,
+        "tables": tables,
+        "figures": figures,
+    }))
 }

@@ -1,12 +1,15 @@
-//! `edem-pipe timestep`: the stability bound of the paper's section-6 fault model (Table 6.1)
-//! for a time step.
+//! `edem-pipe timestep`: the stability bound of a pipeline's stage on the model it starts
+//! from, or of the paper's section-6 fault model (Table 6.1) for a time step.
 
 use std::fmt::Write as _;
+use std::path::Path;
 
-use super::CliError;
+use super::{CliError, check_stage_names, load};
 use crate::kernel::{
     Integrator, LatticeSupports, Material, PoreSpringSet, SceneConfig, Simulation, square_lattice,
 };
+use crate::pipeline::executor::{self, Status, load_tables};
+use crate::stages::shared::scene::Scene;
 
 /// The bound and whether `dt` is accepted, as text; a `dt` above it is refused.
 pub fn timestep(rows: usize, columns: usize, dt: f64, paper: bool) -> Result<String, CliError> {
@@ -48,6 +51,98 @@ pub fn timestep(rows: usize, columns: usize, dt: f64, paper: bool) -> Result<Str
     );
     let _ = writeln!(out, "  element mass = {:.1} kg", material.disc_mass(2.5));
     let _ = writeln!(out, "  pore springs = {}", sim.pore_springs.len());
+    bound_lines(&mut out, &bound);
+    match bound.refusal(dt) {
+        None => {
+            let _ = writeln!(out, "  dt = {dt:.4e} s: accepted");
+            Ok(out)
+        }
+        Some(message) => {
+            super::print(&out)?;
+            Err(CliError::Usage(message))
+        }
+    }
+}
+
+/// The stability bound of stage `stage` of a pipeline, on the model the stages it needs hand
+/// on (which must be in the cache), with the stage's own dt and integrator.
+pub fn of_stage(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Result<String, CliError> {
+    let loaded = load(pipeline, cache)?;
+    check_stage_names(&loaded, &[stage.to_string()], "timestep")?;
+    let p = &loaded.pipeline;
+    let s = p.stages.iter().position(|x| x.name == stage).unwrap_or(0);
+    let spec = &p.stages[s];
+    if !spec.kind.dynamic {
+        return Err(CliError::Usage(format!(
+            "stage '{stage}' ({}) steps no model: it has no time step",
+            spec.kind.name
+        )));
+    }
+    let reports = executor::plan(p, &loaded.dag, &loaded.store, &[stage.to_string()])?;
+    let mut upstream = Vec::new();
+    for &u in &loaded.dag.upstream[s] {
+        let name = &p.stages[u].name;
+        let report = reports.iter().find(|r| &r.stage == name);
+        match report.map(|r| &r.status) {
+            Some(Status::Cached) => {}
+            Some(Status::WouldRun(reason)) => {
+                return Err(CliError::NotCached {
+                    stage: name.clone(),
+                    reason: reason.to_string(),
+                });
+            }
+            _ => return Err(CliError::Usage(format!("stage '{name}' has no object"))),
+        }
+        let dir = loaded
+            .store
+            .object_dir(&report.map(|r| r.key.clone()).unwrap_or_default());
+        let tables = load_tables(&dir).map_err(|error| CliError::Io {
+            path: dir.display().to_string(),
+            error,
+        })?;
+        upstream.push((name.clone(), tables));
+    }
+    let views: Vec<(&str, &[crate::tables::Table])> = upstream
+        .iter()
+        .map(|(n, t)| (n.as_str(), t.as_slice()))
+        .collect();
+    let (bound, dt) =
+        Scene::stability_of(&spec.canonical, views).map_err(|e| CliError::Usage(e.message))?;
+    // The model is the first needed stage's that has elements (as the stage itself loads it).
+    let model = upstream
+        .iter()
+        .find(|(_, t)| t.iter().any(|t| t.name == "elements"))
+        .map_or("", |(n, _)| n.as_str());
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "stage {stage} ({}), on the model of stage {model}",
+        spec.kind.name
+    );
+    bound_lines(&mut out, &bound);
+    let _ = writeln!(
+        out,
+        "  the bound is set by element {} of radius {} m",
+        bound.element, bound.radius
+    );
+    match bound.refusal(dt) {
+        None => {
+            let _ = writeln!(
+                out,
+                "  dt = {dt:.4e} s: accepted ({:.3} of the bound)",
+                dt / bound.dt_max
+            );
+            Ok(out)
+        }
+        Some(message) => {
+            super::print(&out)?;
+            Err(CliError::Usage(message))
+        }
+    }
+}
+
+/// The paper's rule and the stability bound, one line each.
+fn bound_lines(out: &mut String, bound: &crate::kernel::StabilityBound) {
     let _ = writeln!(
         out,
         "  paper's rule D_min/V (3.3.1) = {:.4e} s",
@@ -61,14 +156,4 @@ pub fn timestep(rows: usize, columns: usize, dt: f64, paper: bool) -> Result<Str
         bound.omega,
         bound.damping_ratio
     );
-    match bound.refusal(dt) {
-        None => {
-            let _ = writeln!(out, "  dt = {dt:.4e} s: accepted");
-            Ok(out)
-        }
-        Some(message) => {
-            super::print(&out)?;
-            Err(CliError::Usage(message))
-        }
-    }
 }

@@ -11,8 +11,10 @@
 //!   that reruns and produces identical tables reruns nothing downstream;
 //! - the seed it derives from the pipeline seed and its name (only kinds that draw random
 //!   numbers), so renaming a deterministic stage reruns nothing;
-//! - the code fingerprint: a hash of the crate's source and Cargo.lock made at build time, so
-//!   any change to the code reruns everything.
+//! - the code fingerprint of its kind ([`code_of`], made at build time by
+//!   `src/pipeline/code_parts.rs`): the source its results can depend on, without comments,
+//!   formatting, the CLI or the pipeline driver, so an edit reruns only the stages it can
+//!   change.
 //!
 //! Never hashed: modification times, absolute paths, the pipeline's or the stage's name (but
 //! through the seed), the crate version string. Moving the project keeps its cache valid.
@@ -28,8 +30,21 @@ use crate::tables::hex;
 pub const KEY_SCHEME: &str = "edem-pipe-key-1";
 /// The hash algorithm.
 pub const HASH_ALGORITHM: &str = "sha256";
-/// The code fingerprint of this build (see build.rs).
+/// The code fingerprint of this build: a hash of every kind's (see build.rs).
 pub const CODE_FINGERPRINT: &str = env!("EDEM_CODE_FINGERPRINT");
+
+/// `kind=sha256;...`, one per stage kind (see build.rs).
+const KIND_FINGERPRINTS: &str = env!("EDEM_KIND_FINGERPRINTS");
+
+/// The code fingerprint of stage kind `kind`: what its stages' keys cover of the code (the
+/// whole fingerprint for a kind the build did not list).
+pub fn code_of(kind: &str) -> &'static str {
+    KIND_FINGERPRINTS
+        .split(';')
+        .filter_map(|pair| pair.split_once('='))
+        .find(|(k, _)| *k == kind)
+        .map_or(CODE_FINGERPRINT, |(_, h)| h)
+}
 
 /// Everything a stage's key covers.
 #[derive(Clone, Debug, PartialEq)]

@@ -7,14 +7,18 @@
 //! - `dag`: the stage graph.
 //! - `fingerprint`: what a cache key covers; `dirty`: why a stage reruns.
 //! - `store`: the content-addressed store; `executor`: running the stages.
-//! - `golden`: the figures pinned by golden files.
+//! - `golden`: the figures pinned by golden files; `figures`: a run's figures as one list;
+//!   `history`: every run recorded, and two compared; `code_parts`: the code fingerprints.
 
 pub mod budget;
+pub mod code_parts;
 pub mod dag;
 pub mod dirty;
 pub mod executor;
+pub mod figures;
 pub mod fingerprint;
 pub mod golden;
+pub mod history;
 pub mod input_error;
 pub mod locate;
 pub mod spec;

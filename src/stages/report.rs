@@ -10,7 +10,7 @@ use super::params::{StageParams, parse};
 use super::plan::{Plan, PlanInput};
 use super::{ParamError, StageError, StageInput, StageKind, StageOutput};
 use crate::tables::series::{CaseRow, cases_table};
-use crate::tables::summary::{Figures, number, text};
+use crate::tables::summary::{Figures, answer, maybe_number, text};
 
 /// One row of the report.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -102,45 +102,51 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
             .iter()
             .find(|t| t.name == "summary")
             .ok_or_else(|| StageError::new(format!("report: '{}' wrote no summary", case.stage)))?;
-        let threshold = number(s, "threshold_offset_elements");
-        let notes = if threshold.is_finite() {
+        let number = |name: &str| maybe_number(s, name);
+        let shown = |v: Option<f64>, digits: usize| match v {
+            Some(_) => cell(v, digits),
+            None => "n/a".to_string(),
+        };
+        let notes = if let Some(threshold) = number("threshold_offset_elements") {
             format!(
                 "second crack propagates from {threshold} elements (farther ones do not: {})",
                 text(s, "farther_offsets_do_not_propagate")
             )
         } else if !text(s, "bilateral").is_empty() {
             format!(
-                "pairs isolated: {}; bilateral: {}; delay {:.3} s; watched reactions rising then dropping: {}",
+                "pairs isolated: {}; bilateral: {}; delay {}; watched reactions rising then dropping: {}",
                 text(s, "pairs_stayed_isolated"),
                 text(s, "bilateral"),
-                number(s, "start_delay_s"),
-                number(s, "watched_rise_then_drop")
+                number("start_delay_s").map_or("n/a".to_string(), |d| format!("{d:.3} s")),
+                shown(number("watched_rise_then_drop"), 0)
             )
         } else {
             format!(
                 "{}; late cracks {}, speed alternations {}",
                 text(s, "regime"),
-                number(s, "late_cracks"),
-                number(s, "speed_alternations")
+                shown(number("late_cracks"), 0),
+                shown(number("speed_alternations"), 0)
             )
         };
+        let count = |name: &str| number(name).map(|v| v as i64);
+        let outcome = text(s, "outcome");
         rows.push(CaseRow {
             stage: case.stage.clone(),
             label: case.label.clone(),
-            velocity: number(s, "rupture_velocity_m_per_s"),
-            over_vp: number(s, "vr_over_vp"),
-            over_measured_p: number(s, "vr_over_measured_p_compression"),
-            over_measured_p_tension: number(s, "vr_over_measured_p_tension"),
-            error: number(s, "rupture_velocity_relative_error"),
-            outcome: text(s, "outcome"),
-            arrested: text(s, "arrested"),
-            arrest_x: number(s, "arrest_x_m"),
-            front_x: number(s, "front_x_m"),
-            end_distance: number(s, "end_distance_m"),
-            tension: number(s, "tension_cracks"),
-            shear: number(s, "shear_cracks"),
+            velocity: number("rupture_velocity_m_per_s"),
+            over_vp: number("vr_over_vp"),
+            over_measured_p: number("vr_over_measured_p_compression"),
+            over_measured_p_tension: number("vr_over_measured_p_tension"),
+            error: number("rupture_velocity_relative_error"),
+            outcome: (!outcome.is_empty()).then_some(outcome),
+            arrested: answer(s, "arrested"),
+            arrest_x: number("arrest_x_m"),
+            front_x: number("front_x_m"),
+            end_distance: number("end_distance_m"),
+            tension: count("tension_cracks"),
+            shear: count("shear_cracks"),
             notes,
-            paper_velocity: case.paper_velocity.unwrap_or(f64::NAN),
+            paper_velocity: case.paper_velocity,
             paper: case.paper.clone(),
         });
     }
@@ -154,17 +160,16 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     })
 }
 
-fn cell(v: f64, digits: usize) -> String {
-    if v.is_finite() {
-        format!("{v:.digits$}")
-    } else {
-        "-".into()
+fn cell(v: Option<f64>, digits: usize) -> String {
+    match v.filter(|v| v.is_finite()) {
+        Some(v) => format!("{v:.digits$}"),
+        None => "-".into(),
     }
 }
 
 /// A rupture's outcome in words, with where its front got to.
 fn outcome_cell(r: &CaseRow) -> String {
-    match r.outcome.as_str() {
+    match r.outcome.as_deref().unwrap_or("") {
         "reached_end" => "reached the end".into(),
         "end_effect" => format!(
             "end effect: stopped {} m short of the end",
@@ -192,15 +197,15 @@ fn markdown(title: &str, rows: &[CaseRow]) -> String {
             "| {} | {} | {} | {} | {} / {} | {} | {} | {} / {} | {} | {} | {} |",
             r.label,
             r.stage,
-            cell(r.velocity / 1e3, 2),
+            cell(r.velocity.map(|v| v / 1e3), 2),
             cell(r.over_vp, 2),
             cell(r.over_measured_p, 2),
             cell(r.over_measured_p_tension, 2),
             cell(r.error, 3),
             outcome_cell(r),
-            cell(r.tension, 0),
-            cell(r.shear, 0),
-            cell(r.paper_velocity / 1e3, 2),
+            cell(r.tension.map(|c| c as f64), 0),
+            cell(r.shear.map(|c| c as f64), 0),
+            cell(r.paper_velocity.map(|v| v / 1e3), 2),
             r.paper,
             r.notes
         );

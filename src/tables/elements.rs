@@ -1,14 +1,22 @@
 //! The `elements` table: the state of every element, enough to continue a model exactly.
 //!
-//! Columns: id, division, group, motion (`free`, `prescribed`, `anchored`), x, z, phi, vx, vz,
+//! Columns: id, division, element_group (the group the pipeline names: `inner`, `bottom`, ...;
+//! not `group`, an SQL keyword), motion (`free`, `prescribed`, `anchored`), x, z, phi, vx, vz,
 //! omega, step_dx, step_dz, step_dphi, radius, mass, inertia, drive_vx, drive_vz (the
-//! prescribed velocity, or the anchor's), anchor_x, anchor_z, anchor_stiffness, anchor_damping.
-//! SI units throughout.
+//! prescribed velocity, or the anchor's; null for a free element), anchor_x, anchor_z,
+//! anchor_stiffness, anchor_damping (null unless anchored). SI units, each in its field's
+//! metadata.
 
 use arrow_array::RecordBatch;
 
 use super::{Columns, Table, TableBuilder, TableError};
 use crate::kernel::{Anchor, ElementSet, Motion};
+
+/// The unit of each of [`FLOATS`].
+const UNITS: [&str; 18] = [
+    "m", "m", "rad", "m/s", "m/s", "rad/s", "m", "m", "rad", "m", "kg", "kg m^2", "m/s", "m/s",
+    "m", "m", "N/m", "N s/m",
+];
 
 const FLOATS: [&str; 18] = [
     "x",
@@ -39,15 +47,17 @@ pub fn to_table(e: &ElementSet, groups: &[&str]) -> Table {
         Motion::Anchored(_) => "anchored",
     };
     let drive = |m: &Motion| match *m {
-        Motion::Free => [0.0; 6],
-        Motion::Prescribed { vx, vz } => [vx, vz, 0.0, 0.0, 0.0, 0.0],
-        Motion::Anchored(a) => [a.vx, a.vz, a.x, a.z, a.stiffness, a.damping],
+        Motion::Free => [None; 6],
+        Motion::Prescribed { vx, vz } => [Some(vx), Some(vz), None, None, None, None],
+        Motion::Anchored(a) => [a.vx, a.vz, a.x, a.z, a.stiffness, a.damping].map(Some),
     };
-    let drives: Vec<[f64; 6]> = e.motion.iter().map(drive).collect();
+    let drives: Vec<[Option<f64>; 6]> = e.motion.iter().map(drive).collect();
     let mut b = TableBuilder::new("elements")
         .u32s("id", 0..e.len() as u32)
+        .unit("1")
         .u32s("division", e.division.iter().copied())
-        .strings("group", groups.iter().copied())
+        .unit("1")
+        .strings("element_group", groups.iter().copied())
         .strings("motion", e.motion.iter().map(motion_name));
     let state = [
         &e.x,
@@ -63,11 +73,11 @@ pub fn to_table(e: &ElementSet, groups: &[&str]) -> Table {
         &e.mass,
         &e.inertia,
     ];
-    for (name, v) in FLOATS.iter().zip(state) {
-        b = b.f64s(name, v.iter().copied());
+    for ((name, unit), v) in FLOATS.iter().zip(UNITS).zip(state) {
+        b = b.f64s(name, v.iter().copied()).unit(unit);
     }
-    for (k, name) in FLOATS[12..].iter().enumerate() {
-        b = b.f64s(name, drives.iter().map(|d| d[k]));
+    for (k, (name, unit)) in FLOATS[12..].iter().zip(&UNITS[12..]).enumerate() {
+        b = b.opt_f64s(name, drives.iter().map(|d| d[k])).unit(unit);
     }
     b.build()
 }
@@ -77,9 +87,16 @@ pub fn from_batch(batch: &RecordBatch) -> Result<(ElementSet, Vec<String>), Tabl
     let c = Columns(batch);
     let division = c.u32s("division")?;
     c.u32s("id")?;
-    let groups = c.strings("group")?;
+    let groups = c.strings("element_group")?;
     let motions = c.strings("motion")?;
-    let floats: Vec<Vec<f64>> = FLOATS.iter().map(|n| c.f64s(n)).collect::<Result<_, _>>()?;
+    let mut floats: Vec<Vec<f64>> = FLOATS[..12]
+        .iter()
+        .map(|n| c.f64s(n))
+        .collect::<Result<_, _>>()?;
+    for name in &FLOATS[12..] {
+        let values = c.opt_f64s(name)?;
+        floats.push(values.into_iter().map(|v| v.unwrap_or(0.0)).collect());
+    }
     let d = &floats[12..];
     let mut motion = Vec::with_capacity(batch.num_rows());
     for (i, name) in motions.iter().enumerate() {

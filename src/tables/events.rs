@@ -1,6 +1,9 @@
 //! The tables of what happens during a stage: `cracks` (one row per pore spring that broke:
-//! time, step, i, j, x, z, cause, f_n, f_s) and `forces` (time series of named reaction sums:
-//! time, step, then FX and FZ of each named group).
+//! time_s, step, pore_spring, i, j, x_m, z_m, cause, break_normal_force_n, break_shear_force_n)
+//! and `forces` (time series of named reaction sums: time_s, step, then `<group>_fx_n` and
+//! `<group>_fz_n` of each named group). `time_s` is the model's clock (step x dt since the
+//! model's first stage), the one origin of both tables; the break forces have the names the
+//! `pore_springs` table gives them.
 
 use arrow_array::RecordBatch;
 
@@ -13,24 +16,36 @@ use crate::kernel::BreakEvent;
 pub fn cracks_table(events: &[BreakEvent]) -> Table {
     let f = |g: fn(&BreakEvent) -> f64| events.iter().map(g);
     TableBuilder::new("cracks")
-        .f64s("time", f(|e| e.time))
+        .f64s("time_s", f(|e| e.time))
+        .unit("s")
         .u64s("step", events.iter().map(|e| e.step))
+        .unit("1")
         .u32s("pore_spring", events.iter().map(|e| e.pore_spring))
+        .unit("1")
         .u32s("i", events.iter().map(|e| e.i))
+        .unit("1")
         .u32s("j", events.iter().map(|e| e.j))
-        .f64s("x", f(|e| e.x))
-        .f64s("z", f(|e| e.z))
+        .unit("1")
+        .f64s("x_m", f(|e| e.x))
+        .unit("m")
+        .f64s("z_m", f(|e| e.z))
+        .unit("m")
         .strings("cause", events.iter().map(|e| e.cause.as_str()))
-        .f64s("f_n", f(|e| e.normal_force))
-        .f64s("f_s", f(|e| e.shear_force))
+        .f64s("break_normal_force_n", f(|e| e.normal_force))
+        .unit("N")
+        .f64s("break_shear_force_n", f(|e| e.shear_force))
+        .unit("N")
         .build()
 }
 
 /// Break events back from a `cracks` table.
 pub fn cracks_from(batch: &RecordBatch) -> Result<Vec<BreakEvent>, TableError> {
     let c = Columns(batch);
-    let (time, x, z) = (c.f64s("time")?, c.f64s("x")?, c.f64s("z")?);
-    let (normal, shear) = (c.f64s("f_n")?, c.f64s("f_s")?);
+    let (time, x, z) = (c.f64s("time_s")?, c.f64s("x_m")?, c.f64s("z_m")?);
+    let (normal, shear) = (
+        c.f64s("break_normal_force_n")?,
+        c.f64s("break_shear_force_n")?,
+    );
     let (spring, i, j) = (c.u32s("pore_spring")?, c.u32s("i")?, c.u32s("j")?);
     let step = c.u64s("step")?;
     let causes = c.strings("cause")?;
@@ -90,15 +105,19 @@ impl ForceSeries {
         }
     }
 
-    /// The `forces` table: time, step, then `<group>_fx`, `<group>_fz` for each group, N.
+    /// The `forces` table: time_s, step, then `<group>_fx_n`, `<group>_fz_n` for each group.
     pub fn to_table(&self) -> Table {
         let mut b = TableBuilder::new("forces")
-            .f64s("time", self.time.iter().copied())
-            .u64s("step", self.step.iter().copied());
+            .f64s("time_s", self.time.iter().copied())
+            .unit("s")
+            .u64s("step", self.step.iter().copied())
+            .unit("1");
         for (g, name) in self.groups.iter().enumerate() {
             b = b
-                .f64s(&format!("{name}_fx"), self.fx[g].iter().copied())
-                .f64s(&format!("{name}_fz"), self.fz[g].iter().copied());
+                .f64s(&format!("{name}_fx_n"), self.fx[g].iter().copied())
+                .unit("N")
+                .f64s(&format!("{name}_fz_n"), self.fz[g].iter().copied())
+                .unit("N");
         }
         b.build()
     }
@@ -140,7 +159,14 @@ mod tests {
             .collect();
         assert_eq!(
             names,
-            ["time", "step", "bottom_fx", "bottom_fz", "top_fx", "top_fz"]
+            [
+                "time_s",
+                "step",
+                "bottom_fx_n",
+                "bottom_fz_n",
+                "top_fx_n",
+                "top_fz_n"
+            ]
         );
         assert_eq!(t.batch.num_rows(), 2);
     }

@@ -9,9 +9,14 @@ use crate::kernel::{Material, PoreShear};
 
 /// The `divisions` table: one row per division, its material.
 pub fn divisions_table(materials: &[Material]) -> Table {
-    let mut b = TableBuilder::new("divisions").u32s("division", 0..materials.len() as u32);
+    let mut b = TableBuilder::new("divisions")
+        .u32s("division", 0..materials.len() as u32)
+        .unit("1");
     for (k, name) in Material::FIELDS.iter().enumerate() {
-        b = b.f64s(name, materials.iter().map(|m| m.values()[k]));
+        b = b
+            .f64s(name, materials.iter().map(|m| m.values()[k]))
+            .unit(Material::UNITS[k])
+            .meta("symbol", Material::SYMBOLS[k]);
     }
     b.strings(
         "pore_shear",

@@ -8,36 +8,60 @@ use arrow_array::RecordBatch;
 use super::materials::{divisions_table, materials_from};
 use super::{Columns, Table, TableBuilder, TableError};
 use crate::kernel::neighbours::ContactList;
+use crate::kernel::pore_springs::NEVER;
 use crate::kernel::{BreakCause, PoreSpringSet, PoreState, Snapshot, StrengthScale};
 
 /// The `pore_springs` table: i, j, rest_length, rest_dx, rest_dz, rest_rotation, state
-/// (`intact`/`cracked`), cause (`tension`/`shear`/empty), broken_at_step (u64::MAX while
-/// intact), break_normal_force, break_shear_force, cracked_shear_force, contact_shear_force,
-/// and the strength factors cohesion_factor, friction_factor, strain_factor (1 = the division's).
+/// (`intact`/`cracked`), cause (`tension`/`shear`/`incited`), broken_at_step,
+/// break_normal_force_n, break_shear_force_n (cause, step and break forces null while intact),
+/// cracked_shear_force, contact_shear_force, and the strength factors cohesion_factor,
+/// friction_factor, strain_factor (1 = the division's).
 pub fn pore_springs_table(p: &PoreSpringSet) -> Table {
     let factor = |get: fn(&StrengthScale) -> f64| (0..p.len()).map(move |k| get(&p.strength_of(k)));
     let state = |s: &PoreState| match s {
         PoreState::Intact => "intact",
         PoreState::Cracked => "cracked",
     };
-    let cause = |c: &Option<BreakCause>| c.map(|c| c.as_str()).unwrap_or("");
+    let broken = |k: usize| p.broken_at_step[k] != NEVER;
+    let at_break = |v: &[f64]| {
+        (0..p.len())
+            .map(|k| broken(k).then_some(v[k]))
+            .collect::<Vec<_>>()
+    };
     TableBuilder::new("pore_springs")
         .u32s("i", p.i.iter().copied())
+        .unit("1")
         .u32s("j", p.j.iter().copied())
+        .unit("1")
         .f64s("rest_length", p.rest_length.iter().copied())
+        .unit("m")
         .f64s("rest_dx", p.rest_dx.iter().copied())
+        .unit("m")
         .f64s("rest_dz", p.rest_dz.iter().copied())
+        .unit("m")
         .f64s("rest_rotation", p.rest_rotation.iter().copied())
+        .unit("rad")
         .strings("state", p.state.iter().map(state))
-        .strings("cause", p.cause.iter().map(cause))
-        .u64s("broken_at_step", p.broken_at_step.iter().copied())
-        .f64s("break_normal_force", p.break_normal_force.iter().copied())
-        .f64s("break_shear_force", p.break_shear_force.iter().copied())
+        .opt_strings("cause", p.cause.iter().map(|c| c.map(|c| c.as_str())))
+        .opt_u64s(
+            "broken_at_step",
+            (0..p.len()).map(|k| broken(k).then_some(p.broken_at_step[k])),
+        )
+        .unit("1")
+        .opt_f64s("break_normal_force_n", at_break(&p.break_normal_force))
+        .unit("N")
+        .opt_f64s("break_shear_force_n", at_break(&p.break_shear_force))
+        .unit("N")
         .f64s("cracked_shear_force", p.cracked_shear_force.iter().copied())
+        .unit("N")
         .f64s("contact_shear_force", p.contact_shear_force.iter().copied())
+        .unit("N")
         .f64s("cohesion_factor", factor(|s| s.cohesion))
+        .unit("1")
         .f64s("friction_factor", factor(|s| s.friction))
+        .unit("1")
         .f64s("strain_factor", factor(|s| s.strain))
+        .unit("1")
         .build()
 }
 
@@ -69,10 +93,21 @@ pub fn pore_springs_from(batch: &RecordBatch) -> Result<PoreSpringSet, TableErro
         })
         .collect::<Result<Vec<_>, _>>()?;
     let cause = c
-        .strings("cause")?
+        .opt_strings("cause")?
         .iter()
-        .map(|s| cause_from(s))
+        .map(|s| cause_from(s.as_deref().unwrap_or("")))
         .collect::<Result<Vec<_>, _>>()?;
+    let broken_at_step: Vec<u64> = c
+        .opt_u64s("broken_at_step")?
+        .into_iter()
+        .map(|s| s.unwrap_or(NEVER))
+        .collect();
+    let at_break = |name: &str| -> Result<Vec<f64>, TableError> {
+        Ok(c.opt_f64s(name)?
+            .into_iter()
+            .map(|v| v.unwrap_or(0.0))
+            .collect())
+    };
     let (cohesion, friction, strain) = (
         c.f64s("cohesion_factor")?,
         c.f64s("friction_factor")?,
@@ -104,9 +139,9 @@ pub fn pore_springs_from(batch: &RecordBatch) -> Result<PoreSpringSet, TableErro
         rest_rotation: c.f64s("rest_rotation")?,
         state,
         cause,
-        broken_at_step: c.u64s("broken_at_step")?,
-        break_normal_force: c.f64s("break_normal_force")?,
-        break_shear_force: c.f64s("break_shear_force")?,
+        broken_at_step,
+        break_normal_force: at_break("break_normal_force_n")?,
+        break_shear_force: at_break("break_shear_force_n")?,
         cracked_shear_force: c.f64s("cracked_shear_force")?,
         contact_shear_force: c.f64s("contact_shear_force")?,
     })
@@ -116,8 +151,11 @@ pub fn pore_springs_from(batch: &RecordBatch) -> Result<PoreSpringSet, TableErro
 pub fn contacts_table(c: &ContactList) -> Table {
     TableBuilder::new("contacts")
         .u32s("i", c.i.iter().copied())
+        .unit("1")
         .u32s("j", c.j.iter().copied())
+        .unit("1")
         .f64s("shear_force", c.shear_force.iter().copied())
+        .unit("N")
         .build()
 }
 
@@ -142,12 +180,16 @@ pub fn snapshot_tables(s: &Snapshot, groups: &[&str]) -> Vec<Table> {
         contacts_table(&s.contacts),
         TableBuilder::new("clock")
             .u64s("step", [s.step])
+            .unit("1")
             .u64s("builds", [s.builds])
+            .unit("1")
             .bools("needs_rebuild", [s.needs_rebuild])
             .build(),
         TableBuilder::new("neighbour_reference")
             .f64s("list_x", s.list_x.iter().copied())
+            .unit("m")
             .f64s("list_z", s.list_z.iter().copied())
+            .unit("m")
             .build(),
     ]
 }

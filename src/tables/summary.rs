@@ -23,6 +23,10 @@ pub enum Value {
     Count(i64),
     /// A word.
     Text(String),
+    /// A yes/no answer (a Boolean column; `yes`/`no` for people and golden files).
+    Bool(bool),
+    /// A number that was not measured (null in the table), as a reader finds it.
+    Missing,
 }
 
 /// One figure of a stage.
@@ -73,6 +77,8 @@ impl Figure {
             Value::Number(v) => with_unit(significant(*v, self.digits)),
             Value::Count(c) => with_unit(c.to_string()),
             Value::Text(t) => t.clone(),
+            Value::Bool(b) => yes_no(*b).to_string(),
+            Value::Missing => "n/a".to_string(),
         }
     }
 }
@@ -151,9 +157,23 @@ impl Figures {
         self.add(name, Value::Text(value.into()), "", meaning)
     }
 
-    /// A yes/no answer, written as the word `yes` or `no`.
+    /// A yes/no answer: a Boolean column, shown as `yes` or `no`.
     pub fn yes_no(&mut self, name: &str, value: bool, meaning: &'static str) -> &mut Figure {
-        self.text(name, if value { "yes" } else { "no" }, meaning)
+        self.add(name, Value::Bool(value), "", meaning)
+    }
+
+    /// A number that may not have been measured (None: null in the table, `n/a` for people).
+    pub fn maybe(
+        &mut self,
+        name: &str,
+        value: Option<f64>,
+        unit: &'static str,
+        meaning: &'static str,
+    ) -> &mut Figure {
+        let value = value
+            .filter(|v| v.is_finite())
+            .map_or(Value::Missing, Value::Number);
+        self.add(name, value, unit, meaning)
     }
 
     /// Appends `other`'s figures.
@@ -182,15 +202,19 @@ impl Figures {
         self.list.iter()
     }
 
-    /// The one-row `summary` table: one column per figure, in order.
+    /// The one-row `summary` table: one column per figure, in order, each with its unit and
+    /// meaning in the field metadata; a number not measured (or not finite) is null.
     pub fn table(&self) -> Table {
         let mut b = TableBuilder::new("summary");
         for f in &self.list {
             b = match &f.value {
-                Value::Number(v) => b.f64s(&f.name, [*v]),
-                Value::Count(v) => b.i64s(&f.name, [*v]),
+                Value::Number(v) => b.f64s(&f.name, [*v]).unit(f.unit),
+                Value::Missing => b.opt_f64s(&f.name, [None]).unit(f.unit),
+                Value::Count(v) => b.i64s(&f.name, [*v]).unit(f.unit),
                 Value::Text(v) => b.strings(&f.name, [v.as_str()]),
-            };
+                Value::Bool(v) => b.bools(&f.name, [*v]),
+            }
+            .meta("meaning", f.meaning);
         }
         b.build()
     }
@@ -200,6 +224,7 @@ impl Figures {
     pub fn key_line(&self) -> String {
         self.list
             .iter()
+            .filter(|f| !matches!(f.value, Value::Missing))
             .filter(|f| !matches!(f.value, Value::Number(v) if !v.is_finite()))
             .filter_map(|f| f.key.map(|template| template.replace("{}", &f.shown())))
             .collect::<Vec<_>>()
@@ -219,35 +244,60 @@ impl Figures {
     }
 }
 
-/// The value of column `name` in the first row of a summary table.
+/// The value of column `name` in the first row of a summary table (a null is
+/// [`Value::Missing`]; None when there is no such column).
 pub fn value(batch: &RecordBatch, name: &str) -> Option<Value> {
     let c = batch.column_by_name(name)?;
     if c.is_empty() {
         return None;
     }
+    if c.is_null(0) {
+        return Some(Value::Missing);
+    }
     match c.data_type() {
         DataType::Float64 => Some(Value::Number(c.as_primitive::<Float64Type>().value(0))),
         DataType::Int64 => Some(Value::Count(c.as_primitive::<Int64Type>().value(0))),
         DataType::Utf8 => Some(Value::Text(c.as_string::<i32>().value(0).to_string())),
+        DataType::Boolean => Some(Value::Bool(c.as_boolean().value(0))),
         _ => None,
     }
 }
 
-/// A number from a summary table (NaN when absent; counts as numbers).
-pub fn number(t: &Table, name: &str) -> f64 {
+/// A number from a summary table, None when absent or not measured (counts as numbers).
+pub fn maybe_number(t: &Table, name: &str) -> Option<f64> {
     match value(&t.batch, name) {
-        Some(Value::Number(v)) => v,
-        Some(Value::Count(c)) => c as f64,
-        _ => f64::NAN,
+        Some(Value::Number(v)) => Some(v),
+        Some(Value::Count(c)) => Some(c as f64),
+        _ => None,
     }
 }
 
-/// A word from a summary table ("" when absent).
+/// A number from a summary table for arithmetic that carries a missing value through: NaN when
+/// absent or not measured (a table never holds it: [`Figures::table`] writes it as null).
+pub fn number(t: &Table, name: &str) -> f64 {
+    maybe_number(t, name).unwrap_or(f64::NAN)
+}
+
+/// A word from a summary table, an answer as `yes`/`no` ("" when absent).
 pub fn text(t: &Table, name: &str) -> String {
     match value(&t.batch, name) {
         Some(Value::Text(t)) => t,
+        Some(Value::Bool(b)) => yes_no(b).to_string(),
         _ => String::new(),
     }
+}
+
+/// An answer from a summary table (None when absent).
+pub fn answer(t: &Table, name: &str) -> Option<bool> {
+    match value(&t.batch, name) {
+        Some(Value::Bool(b)) => Some(b),
+        _ => None,
+    }
+}
+
+/// `yes` or `no`.
+pub fn yes_no(b: bool) -> &'static str {
+    if b { "yes" } else { "no" }
 }
 
 /// `v` with `digits` significant digits: fixed notation from 1e-3 to 1e6, else scientific.

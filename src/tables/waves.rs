@@ -9,9 +9,9 @@ pub struct Measured {
     /// `p_compression`, `p_tension`, `s_compression` or `s_tension`.
     pub case: &'static str,
     /// The least-squares slope of distance against arrival time over the stations reached,
-    /// m/s (NaN below three).
+    /// m/s (not finite below three: null in the table).
     pub speed: f64,
-    /// Its standard error, m/s (NaN below three).
+    /// Its standard error, m/s (not finite below three: null in the table).
     pub error: f64,
     /// Stations inside the model.
     pub stations: usize,
@@ -30,7 +30,7 @@ pub struct Arrival {
     pub distance: f64,
     /// x of the station, m (before the prestrain).
     pub x: f64,
-    /// Arrival time since the drive started, s (NaN if not reached).
+    /// Arrival time since the drive started, s (not finite if not reached: null in the table).
     pub time: f64,
     /// Whether the step reached it.
     pub reached: bool,
@@ -42,20 +42,29 @@ pub fn wave_speeds_table(rows: &[Measured]) -> Table {
     TableBuilder::new("wave_speeds")
         .strings("case", rows.iter().map(|r| r.case))
         .f64s("speed_m_per_s", rows.iter().map(|r| r.speed))
+        .unit("m/s")
         .f64s("speed_error_m_per_s", rows.iter().map(|r| r.error))
+        .unit("m/s")
         .u64s("stations", rows.iter().map(|r| r.stations as u64))
+        .unit("1")
         .u64s("stations_reached", rows.iter().map(|r| r.reached as u64))
+        .unit("1")
         .f64s("computed_m_per_s", rows.iter().map(|r| r.computed))
+        .unit("m/s")
         .build()
 }
 
-/// The `arrivals` table: case, distance_m, x_m, arrival_s (since the drive started), reached.
+/// The `arrivals` table: case, distance_m, x_m, arrival_since_drive_start_s (null if not
+/// reached), reached.
 pub fn arrivals_table(rows: &[Arrival]) -> Table {
     TableBuilder::new("arrivals")
         .strings("case", rows.iter().map(|r| r.case))
         .f64s("distance_m", rows.iter().map(|r| r.distance))
+        .unit("m")
         .f64s("x_m", rows.iter().map(|r| r.x))
-        .f64s("arrival_s", rows.iter().map(|r| r.time))
+        .unit("m")
+        .f64s("arrival_since_drive_start_s", rows.iter().map(|r| r.time))
+        .unit("s")
         .bools("reached", rows.iter().map(|r| r.reached))
         .build()
 }
@@ -64,11 +73,11 @@ pub fn arrivals_table(rows: &[Arrival]) -> Table {
 pub fn measured_speed(t: &Table, case: &str) -> Option<f64> {
     let columns = Columns(&t.batch);
     let cases = columns.strings("case").ok()?;
-    let speeds = columns.f64s("speed_m_per_s").ok()?;
+    let speeds = columns.opt_f64s("speed_m_per_s").ok()?;
     cases
         .iter()
         .zip(speeds)
         .find(|(c, _)| c.as_str() == case)
-        .map(|(_, v)| v)
+        .and_then(|(_, v)| v)
         .filter(|v| v.is_finite())
 }

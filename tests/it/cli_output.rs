@@ -55,14 +55,8 @@ fn the_run_table_of_a_first_run_and_of_a_rerun() {
         "status_after_an_edit_of_beta",
         redact_seconds(&status.stdout)
     );
-    assert_eq!(
-        status.stderr,
-        "fault            would run: beta 1.1 -> 1.05 in material 'rock' at pipelines/demo.yaml:6:5\n\
-         crust            would run: beta 1.1 -> 1.05 in material 'rock' at pipelines/demo.yaml:6:5\n\
-         bonds            would run: upstream fault changed\n",
-        "{}",
-        status.describe()
-    );
+    // The list is printed once, as the table: nothing on stderr.
+    assert_eq!(status.stderr, "", "{}", status.describe());
 }
 
 #[test]

@@ -6,7 +6,9 @@ mod scenes;
 mod support;
 
 mod bad_input;
+mod cli_json;
 mod cli_output;
+mod code_fingerprint;
 mod contact_physics;
 mod crust_experiments;
 mod determinism;
@@ -31,6 +33,7 @@ mod shared_cache;
 mod stability;
 mod state_continuation;
 mod supports;
+mod table_contract;
 mod tables_in_polars;
 mod time_step;
 mod wave_speed;

@@ -115,16 +115,32 @@ fn every_crack_is_logged_with_its_cause_and_the_front_table_advances() {
     let s = summary("standard");
     assert_eq!(cracks.batch.num_rows() as f64, number(&s, "cracks"));
     let front = table(p, "standard", "rupture_front");
-    let times = front
-        .batch
-        .column_by_name("time")
-        .unwrap()
-        .as_any()
-        .downcast_ref::<arrow_array::Float64Array>()
-        .unwrap()
-        .values()
-        .to_vec();
+    let floats = |t: &edem_pipe::tables::Table, name: &str| {
+        t.batch
+            .column_by_name(name)
+            .unwrap()
+            .as_any()
+            .downcast_ref::<arrow_array::Float64Array>()
+            .unwrap()
+            .values()
+            .to_vec()
+    };
+    let times = floats(&front, "time_since_incitation_s");
     assert!(times.windows(2).all(|w| w[0] <= w[1]));
+    // The model's clock of the same advances: the incitation's time later, as in `cracks`.
+    let clock = floats(&front, "time_s");
+    let first_crack = floats(&cracks, "time_s")[0];
+    let incited_at = clock[0] - times[0];
+    assert!(
+        clock
+            .iter()
+            .zip(&times)
+            .all(|(c, t)| (c - t - incited_at).abs() < 1e-9)
+    );
+    assert!(
+        first_crack >= incited_at - 1e-9,
+        "{first_crack} {incited_at}"
+    );
     assert!(front.batch.num_rows() > 250);
 }
 

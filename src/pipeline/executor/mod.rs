@@ -13,6 +13,7 @@ mod board;
 mod diagnostics;
 mod links;
 mod object;
+mod record;
 
 use std::collections::{BTreeMap, VecDeque};
 use std::io;
@@ -22,7 +23,7 @@ use serde_json::{Value, json};
 
 use super::dag::Dag;
 use super::dirty::{DirtyReason, dirty_reason};
-use super::fingerprint::{CODE_FINGERPRINT, KeyRecord, derive_seed};
+use super::fingerprint::{KeyRecord, code_of, derive_seed};
 use super::spec::Pipeline;
 use super::store::Store;
 use board::Board;
@@ -224,11 +225,15 @@ pub fn run(
             links::link_results(results, pipeline, &options.file, &board.done)?;
         }
     }
-    Ok(dag
+    let reports: Vec<StageReport> = dag
         .order
         .iter()
         .filter_map(|s| board.reports.remove(s))
-        .collect())
+        .collect();
+    if !options.dry_run {
+        record::record_history(pipeline, store, options, &reports)?;
+    }
+    Ok(reports)
 }
 
 /// Whether an error says the cache cannot be written.
@@ -271,7 +276,7 @@ fn plan_stage(
             .kind
             .uses_seed
             .then(|| derive_seed(pipeline.seed, &stage.name)),
-        code: CODE_FINGERPRINT.to_string(),
+        code: code_of(stage.kind.name).to_string(),
     };
     let key = key_record.key();
     let forced = options.force.contains(&stage.name);

@@ -17,7 +17,8 @@ use crate::pipeline::fingerprint::{CODE_FINGERPRINT, KeyRecord, canonical};
 use crate::pipeline::spec::Pipeline;
 use crate::pipeline::store::Store;
 use crate::stages::{StageInput, StageOutput};
-use crate::tables::{Table, hex, read_parquet, write_parquet};
+use crate::tables::provenance::Provenance;
+use crate::tables::{Table, content_hash, hex, read_parquet, write_parquet};
 
 /// A finished object: the hash of its outputs and where it is.
 pub struct Done {
@@ -186,19 +187,35 @@ fn write_object(
     timing: &Timing,
 ) -> io::Result<String> {
     let stage = &job.pipeline.stages[job.s];
-    let metadata = [
-        ("edem_pipe.kind", stage.kind.name.to_string()),
-        ("edem_pipe.params", canonical(&stage.canonical)),
-    ];
+    let provenance = Provenance {
+        pipeline: job.pipeline.name.clone(),
+        stage: stage.name.clone(),
+        kind: stage.kind.name.to_string(),
+        key: job.key.to_string(),
+        seed: job.key_record.seed,
+        code: job.key_record.code.clone(),
+        params: canonical(&stage.canonical),
+    };
     let mut files = serde_json::Map::new();
+    let mut contents = serde_json::Map::new();
     let mut rows = serde_json::Map::new();
     let mut lines = Vec::new();
     let summary = output.figures.table();
     for table in output.tables.iter().chain([&summary]) {
         let name = format!("{}.parquet", table.name);
+        // Downstream keys cover what the stage computed, not who made it: the provenance
+        // (the key, the code fingerprint) changes with every rerun.
+        let content = content_hash(table)?;
+        let table = &provenance.apply(table);
+        let metadata = provenance.metadata(table);
+        let metadata: Vec<(&str, String)> = metadata
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.clone()))
+            .collect();
         let sha = write_parquet(&dir.join(&name), table, &metadata)?;
-        lines.push(format!("{name}:{sha}"));
-        files.insert(name, json!(sha));
+        lines.push(format!("{name}:{content}"));
+        files.insert(name.clone(), json!(sha));
+        contents.insert(name, json!(content));
         rows.insert(table.name.clone(), json!(table.batch.num_rows()));
     }
     for (name, text) in &output.documents {
@@ -233,6 +250,7 @@ fn write_object(
         "threads": job.threads,
         "rows": rows,
         "files_sha256": files,
+        "content_sha256": contents,
         "outputs_sha256": outputs,
         "key_figure": output.figures.key_line(),
         "figures": output.figures.declarations(),

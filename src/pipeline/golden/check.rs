@@ -4,8 +4,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use super::file::{GoldenFile, Value};
-use crate::tables::read_parquet;
-use crate::tables::summary::{self, Declaration};
+use crate::pipeline::figures;
 
 /// A golden file that cannot be read.
 #[derive(Debug, thiserror::Error)]
@@ -82,18 +81,25 @@ pub fn golden_files(dir: &Path, pipeline: &str) -> Result<Vec<(PathBuf, GoldenFi
     Ok(out)
 }
 
-/// A figure of a finished stage's object: a column of its summary, or its outputs' hash.
+/// A figure of a finished stage's object: one of its figures (as the run's figures table
+/// holds it, [`figures::of_object`]), or its outputs' hash.
 pub fn read_figure(object: &Path, figure: &str) -> Option<Value> {
     if figure == "outputs_sha256" {
         let m = manifest(object)?;
         return m["outputs_sha256"].as_str().map(|s| Value::Text(s.into()));
     }
-    let batch = read_parquet(&object.join("summary.parquet")).ok()?;
-    Some(match summary::value(&batch, figure)? {
-        summary::Value::Number(v) => Value::Number(v),
-        summary::Value::Count(c) => Value::Number(c as f64),
-        summary::Value::Text(t) => Value::Text(t),
+    let row = figure_row(object, figure)?;
+    Some(match (row.value, row.text) {
+        (Some(v), _) => Value::Number(v),
+        (None, Some(t)) => Value::Text(t),
+        (None, None) => Value::Number(f64::NAN),
     })
+}
+
+fn figure_row(object: &Path, figure: &str) -> Option<figures::FigureRow> {
+    figures::of_object("", object)
+        .into_iter()
+        .find(|r| r.figure == figure)
 }
 
 fn manifest(object: &Path) -> Option<serde_json::Value> {
@@ -103,9 +109,7 @@ fn manifest(object: &Path) -> Option<serde_json::Value> {
 
 /// The unit a stage declared for a figure (its manifest's list of figures).
 pub fn declared_unit(object: &Path, figure: &str) -> Option<String> {
-    let list: Vec<Declaration> =
-        serde_json::from_value(manifest(object)?["figures"].clone()).ok()?;
-    list.into_iter().find(|d| d.name == figure).map(|d| d.unit)
+    figure_row(object, figure).map(|r| r.unit)
 }
 
 /// Compares every figure of `files` with the objects of the stages (`objects`: stage name to

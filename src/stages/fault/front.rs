@@ -129,10 +129,10 @@ pub fn crack_points(cracks: &[BreakEvent], t0: f64) -> Vec<CrackPoint> {
 
 /// The `rupture_front` table: each advance of the front to the right (a cracked zone grown
 /// from the incitation, gaps of up to three spacings bridged).
-pub fn front_table(points: &[CrackPoint], origin: f64, spacing: f64) -> Table {
+pub fn front_table(points: &[CrackPoint], origin: f64, incited_at: f64, spacing: f64) -> Table {
     let advances = front_advances(points, origin, 1.0, 3.0 * spacing);
     let rows: Vec<(f64, f64)> = advances.iter().map(|a| (a.time, a.x)).collect();
-    rupture_front_table(&rows, origin)
+    rupture_front_table(&rows, origin, incited_at)
 }
 
 #[cfg(test)]

@@ -304,7 +304,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     scene.numerics(&mut f);
     let mut tables = scene.tables();
     tables.push(cracks_table(&cracks));
-    tables.push(front_table(&points, origin, spacing));
+    tables.push(front_table(&points, origin, t0, spacing));
     tables.push(log.forces.to_table());
     Ok(StageOutput::new(tables, f))
 }

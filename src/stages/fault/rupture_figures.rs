@@ -80,13 +80,13 @@ pub(super) fn front_speed_figures(
         "measured_p_compression_m_per_s",
         nan(p_measured),
         "m/s",
-        "P-wave speed in compression measured by the wave-speed stage among the needs (NaN without one)",
+        "P-wave speed in compression measured by the wave-speed stage among the needs (null without one)",
     );
     f.number(
         "measured_p_tension_m_per_s",
         nan(p_tension),
         "m/s",
-        "P-wave speed in tension measured by the wave-speed stage among the needs (NaN without one)",
+        "P-wave speed in tension measured by the wave-speed stage among the needs (null without one)",
     );
     f.number(
         "vr_over_measured_p_compression",
@@ -107,7 +107,7 @@ pub(super) fn front_speed_figures(
         "measured_s_compression_m_per_s",
         nan(s_measured),
         "m/s",
-        "S-wave speed in compression measured by the wave-speed stage among the needs (NaN without one)",
+        "S-wave speed in compression measured by the wave-speed stage among the needs (null without one)",
     );
     let mut label = regime(
         vr,
@@ -255,7 +255,7 @@ pub(super) fn outcome_figures(f: &mut Figures, front: &FrontFigures, origin: f64
             f64::NAN
         },
         "m",
-        "where the front arrested (NaN unless it arrested)",
+        "where the front arrested (null unless it arrested)",
     )
     .key("arrested at x = {}");
     f.number(

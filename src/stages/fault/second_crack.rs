@@ -88,7 +88,7 @@ struct Trial {
     left: f64,
     right: f64,
     propagated: bool,
-    start_delay: f64,
+    start_delay: Option<f64>,
 }
 
 /// Weakens `site` and returns its springs (no crack records: they crack by the criterion).
@@ -299,8 +299,7 @@ fn trial(
         .cracks
         .iter()
         .find(|c| c.x < second.x - 1.5 * spacing || c.x > p.first.x + 1.5 * spacing)
-        .map(|c| c.time - t0)
-        .unwrap_or(f64::NAN);
+        .map(|c| c.time - t0);
     Ok(Trial {
         offset,
         cracks: log.cracks,

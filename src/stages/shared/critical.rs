@@ -377,17 +377,17 @@ fn critical_figures(
     );
 }
 
-/// Where and why the first crack of a ramp broke (NaN and `not lowered` without a ramp).
+/// Where and why the first crack of a ramp broke (null and `not lowered` without a ramp).
 fn first_crack_figures(f: &mut Figures, ramp: &str, first: Option<&BreakEvent>) {
-    let (x, z) = first.map_or((f64::NAN, f64::NAN), |e| (e.x, e.z));
+    let (x, z) = (first.map(|e| e.x), first.map(|e| e.z));
     let cause = first.map_or("not lowered", |e| e.cause.as_str());
-    f.number(
+    f.maybe(
         &format!("{ramp}_first_crack_x_m"),
         x,
         "m",
         "x of the first crack of the ramp",
     );
-    f.number(
+    f.maybe(
         &format!("{ramp}_first_crack_z_m"),
         z,
         "m",

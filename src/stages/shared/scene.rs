@@ -75,7 +75,19 @@ impl Scene {
         integration: &Integration,
         stage: &'static str,
     ) -> Result<Scene, StageError> {
+        Scene::load_checked(input, integration, stage, true)
+    }
+
+    /// [`Scene::load`], with the kernel's refusal of a time step above the stability bound
+    /// (`check_dt`) or without it (to report the bound).
+    fn load_checked(
+        input: &StageInput,
+        integration: &Integration,
+        stage: &'static str,
+        check_dt: bool,
+    ) -> Result<Scene, StageError> {
         let mut config = integration.scene_config();
+        config.allow_unstable_dt = !check_dt;
         let mut tables: Vec<Table> = Vec::new();
         for name in STATE_TABLES {
             if let Ok(t) = input.upstream_table(name) {
@@ -145,6 +157,30 @@ impl Scene {
             )));
         }
         Ok(scene)
+    }
+
+    /// The stability bound of a dynamic stage whose resolved parameters are `canonical`, on
+    /// the model that the stages it needs hand on (`upstream`): what `edem-pipe timestep
+    /// PIPELINE STAGE` reports, with the stage's own dt and integrator.
+    pub fn stability_of(
+        canonical: &serde_json::Value,
+        upstream: Vec<(&str, &[Table])>,
+    ) -> Result<(crate::kernel::timestep::StabilityBound, f64), StageError> {
+        let fields = ["dt", "integrator", "energy_ledger", "guards"];
+        let picked: serde_json::Map<String, serde_json::Value> = fields
+            .iter()
+            .filter_map(|f| Some((f.to_string(), canonical.get(*f)?.clone())))
+            .collect();
+        let integration: Integration = serde_json::from_value(serde_json::Value::Object(picked))
+            .map_err(|e| StageError::new(format!("not a dynamic stage's parameters: {e}")))?;
+        let input = StageInput {
+            params: &(),
+            seed: 0,
+            upstream,
+            progress: &|_, _| {},
+        };
+        let scene = Scene::load_checked(&input, &integration, "timestep", false)?;
+        Ok((scene.sim.stability(), integration.dt()))
     }
 
     /// The stage's name, for messages.
