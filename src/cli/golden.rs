@@ -55,6 +55,15 @@ pub fn golden(args: &GoldenArgs) -> Result<(), CliError> {
         &|_| {},
         &advance,
     )?;
+    if let Some(results) = &options.results {
+        super::run::write_figures(
+            results,
+            &loaded,
+            &args.pipeline,
+            &reports,
+            Some(&args.golden),
+        )?;
+    }
     let mut objects = HashMap::new();
     for r in &reports {
         match &r.status {

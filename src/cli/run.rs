@@ -83,7 +83,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         &advance,
     )?;
     if let Some(results) = &options.results {
-        write_figures(results, &loaded, &args.pipeline, &reports)?;
+        let golden = results.parent().map(|p| p.join("golden"));
+        write_figures(
+            results,
+            &loaded,
+            &args.pipeline,
+            &reports,
+            golden.as_deref(),
+        )?;
     }
     if args.json {
         print(&super::json::run(&loaded.pipeline, &reports, args.dry_run))?;
@@ -108,11 +115,12 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 
 /// `results/<pipeline>/figures.parquet` of the stages that finished, with the golden
 /// comparison where the project's `golden/` folder pins them.
-fn write_figures(
+pub(super) fn write_figures(
     results: &std::path::Path,
     loaded: &super::Loaded,
     file: &std::path::Path,
     reports: &[StageReport],
+    golden: Option<&std::path::Path>,
 ) -> Result<(), CliError> {
     let objects: Vec<(String, PathBuf)> = reports
         .iter()
@@ -124,13 +132,12 @@ fn write_figures(
         })
         .map(|r| (r.stage.clone(), loaded.store.object_dir(&r.key)))
         .collect();
-    let golden = results.parent().map(|p| p.join("golden"));
     crate::pipeline::figures::write_run_table(
         &results.join(&loaded.pipeline.name),
         &loaded.pipeline.name,
         file,
         &objects,
-        golden.as_deref(),
+        golden,
     )
     .map_err(|error| CliError::Io {
         path: results

@@ -133,3 +133,50 @@ fn every_golden_figure_names_a_stage_of_the_pipeline_and_gives_a_reason() {
         }
     }
 }
+
+#[test]
+fn golden_check_prints_its_comparison_as_json_and_the_run_its_figures_table() {
+    let (p, text) = checked();
+    let (dir, cache) = (golden_dir(), paper_cache());
+    let r = p.run(&[
+        "golden",
+        "check",
+        "pipelines/paper.yaml",
+        "--golden",
+        dir.to_str().unwrap(),
+        "--cache",
+        cache.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(j["format"], "edem-pipe.golden/1");
+    assert_eq!(j["fail"], 0);
+    let figures = j["figures"].as_array().unwrap();
+    let rows = text.stdout.lines().filter(|l| l.ends_with(" pass")).count();
+    assert_eq!(
+        figures.len(),
+        rows,
+        "the JSON and the table list the same figures"
+    );
+    let vr = figures
+        .iter()
+        .find(|f| f["stage"] == "standard" && f["figure"] == "rupture_velocity_m_per_s")
+        .unwrap();
+    assert!(vr["now"].as_f64().unwrap() > 1000.0 && vr["pass"] == true);
+    // The run wrote every figure into one long table beside its stages.
+    let figures =
+        edem_pipe::tables::read_parquet(&p.dir.join("results/paper/figures.parquet")).unwrap();
+    assert!(figures.num_rows() > 1000, "{}", figures.num_rows());
+    let c = edem_pipe::tables::Columns(&figures);
+    let (stages, names) = (c.strings("stage").unwrap(), c.strings("figure").unwrap());
+    let paper = c.opt_f64s("paper").unwrap();
+    let standard = (0..figures.num_rows())
+        .find(|&k| stages[k] == "standard" && names[k] == "rupture_velocity_m_per_s")
+        .unwrap();
+    assert_eq!(
+        paper[standard],
+        Some(2760.0),
+        "the paper's 2.76 km/s from the report"
+    );
+}
