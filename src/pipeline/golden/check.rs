@@ -82,7 +82,8 @@ pub fn golden_files(dir: &Path, pipeline: &str) -> Result<Vec<(PathBuf, GoldenFi
 }
 
 /// A figure of a finished stage's object: one of its figures (as the run's figures table
-/// holds it, [`figures::of_object`]), or its outputs' hash.
+/// holds it, [`figures::of_object`]), or its outputs' hash. A number the stage did not measure
+/// (null in its summary) is the word `none`, which a golden file pins as such.
 pub fn read_figure(object: &Path, figure: &str) -> Option<Value> {
     if figure == "outputs_sha256" {
         let m = manifest(object)?;
@@ -92,9 +93,12 @@ pub fn read_figure(object: &Path, figure: &str) -> Option<Value> {
     Some(match (row.value, row.text) {
         (Some(v), _) => Value::Number(v),
         (None, Some(t)) => Value::Text(t),
-        (None, None) => Value::Number(f64::NAN),
+        (None, None) => Value::Text(NOT_MEASURED.into()),
     })
 }
+
+/// The golden value of a figure that was not measured.
+pub const NOT_MEASURED: &str = "none";
 
 fn figure_row(object: &Path, figure: &str) -> Option<figures::FigureRow> {
     figures::of_object("", object)
@@ -197,4 +201,30 @@ pub fn updated(file: &GoldenFile, objects: &HashMap<String, PathBuf>) -> (Golden
         }
     }
     (new, moved)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tables::summary::Figures;
+
+    #[test]
+    fn a_figure_not_measured_reads_as_the_word_none_and_a_measured_one_as_its_number() {
+        let dir = std::env::temp_dir().join(format!("edem-golden-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut f = Figures::new();
+        f.maybe("rupture_velocity_m_per_s", None, "m/s", "Vr");
+        f.number("vr_over_vp", 0.5, "1", "Vr/Vp");
+        crate::tables::write_parquet(&dir.join("summary.parquet"), &f.table(), &[]).unwrap();
+        let manifest = serde_json::json!({"figures": f.declarations()});
+        std::fs::write(dir.join("manifest.json"), manifest.to_string()).unwrap();
+        assert_eq!(
+            read_figure(&dir, "rupture_velocity_m_per_s"),
+            Some(Value::Text(NOT_MEASURED.into()))
+        );
+        assert_eq!(read_figure(&dir, "vr_over_vp"), Some(Value::Number(0.5)));
+        assert_eq!(declared_unit(&dir, "vr_over_vp").as_deref(), Some("1"));
+        assert_eq!(read_figure(&dir, "absent"), None);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

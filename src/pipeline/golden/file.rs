@@ -18,7 +18,8 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A golden value: a number (NaN written `.nan`) or a word (a hash, "yes").
+/// A golden value: a number or a word (a hash, "yes", `none` for a figure not measured; a
+/// `.nan` of an older file still reads, and matches only a NaN).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum Value {
