@@ -64,16 +64,14 @@ pub fn golden(args: &GoldenArgs) -> Result<(), CliError> {
             Some(&args.golden),
         )?;
     }
-    let mut objects = HashMap::new();
     for r in &reports {
-        match &r.status {
-            Status::Cached | Status::CachedByAnotherRun | Status::Ran(_) => {
-                objects.insert(r.stage.clone(), loaded.store.object_dir(&r.key));
-            }
-            Status::Failed(_, m) => note(&format!("stage {} failed: {m}", r.stage)),
-            _ => {}
+        if let Status::Failed(_, m) = &r.status {
+            note(&format!("stage {} failed: {m}", r.stage));
         }
     }
+    let objects: HashMap<String, PathBuf> = executor::finished_objects(&loaded.store, &reports)
+        .into_iter()
+        .collect();
     if args.update {
         return update(&files, &objects);
     }

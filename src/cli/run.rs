@@ -122,16 +122,7 @@ pub(super) fn write_figures(
     reports: &[StageReport],
     golden: Option<&std::path::Path>,
 ) -> Result<(), CliError> {
-    let objects: Vec<(String, PathBuf)> = reports
-        .iter()
-        .filter(|r| {
-            matches!(
-                r.status,
-                Status::Cached | Status::CachedByAnotherRun | Status::Ran(_)
-            )
-        })
-        .map(|r| (r.stage.clone(), loaded.store.object_dir(&r.key)))
-        .collect();
+    let objects = executor::finished_objects(&loaded.store, reports);
     crate::pipeline::figures::write_run_table(
         &results.join(&loaded.pipeline.name),
         &loaded.pipeline.name,

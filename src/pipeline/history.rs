@@ -191,12 +191,15 @@ pub fn diff(a: &RunRecord, b: &RunRecord) -> Diff {
             out.removed.push(o.stage.clone());
         }
     }
+    let before: std::collections::HashMap<(&str, &str), &FigureRow> = a
+        .figures
+        .iter()
+        .map(|o| ((o.stage.as_str(), o.figure.as_str()), o))
+        .collect();
     for f in &b.figures {
-        let old = a
-            .figures
-            .iter()
-            .find(|o| o.stage == f.stage && o.figure == f.figure);
-        let Some(old) = old else { continue };
+        let Some(old) = before.get(&(f.stage.as_str(), f.figure.as_str())) else {
+            continue;
+        };
         if old.value == f.value && old.text == f.text {
             continue;
         }

@@ -17,15 +17,25 @@ use super::{Table, UNIT_KEY};
 /// The version of the metadata's shape (the keys below).
 pub const FORMAT: &str = "1";
 
-/// The tables that carry a model from stage to stage: no `stage` column.
-pub const STATE_TABLES: [&str; 6] = [
-    "elements",
-    "divisions",
-    "pore_springs",
-    "contacts",
-    "clock",
-    "neighbour_reference",
-];
+/// The names of the state tables, then the given ones (a stage kind's `writes`).
+macro_rules! state_tables_and {
+    ($($name:literal),* $(,)?) => {
+        &[
+            "elements",
+            "divisions",
+            "pore_springs",
+            "contacts",
+            "clock",
+            "neighbour_reference",
+            $($name),*
+        ]
+    };
+}
+pub(crate) use state_tables_and;
+
+/// The tables that carry a model from stage to stage (elements, divisions, pore springs,
+/// contacts, clock, neighbour reference): no `stage` column.
+pub const STATE_TABLES: &[&str] = state_tables_and!();
 
 /// Who made a table and from what.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,13 +57,11 @@ pub struct Provenance {
 }
 
 impl Provenance {
-    /// The metadata of `table` made by this stage: every key, then the table's name and the
-    /// units of its columns as JSON (for readers that see only the file's metadata).
-    pub fn metadata(&self, table: &Table) -> Vec<(String, String)> {
-        let units: serde_json::Map<String, serde_json::Value> = table
-            .batch
-            .schema()
-            .fields()
+    /// The metadata of table `table` with these fields made by this stage: every key, then
+    /// the table's name and the units of its columns as JSON (for readers that see only the
+    /// file's metadata).
+    fn metadata(&self, table: &str, fields: &[Arc<Field>]) -> Vec<(String, String)> {
+        let units: serde_json::Map<String, serde_json::Value> = fields
             .iter()
             .filter_map(|f| {
                 let unit = f.metadata().get(UNIT_KEY)?;
@@ -72,7 +80,7 @@ impl Provenance {
             ("edem_pipe.seed", seed),
             ("edem_pipe.code_fingerprint", self.code.clone()),
             ("edem_pipe.params", self.params.clone()),
-            ("edem_pipe.table", table.name.clone()),
+            ("edem_pipe.table", table.to_string()),
             (
                 "edem_pipe.units",
                 serde_json::Value::Object(units).to_string(),
@@ -89,13 +97,12 @@ impl Provenance {
         let batch = &table.batch;
         let mut fields: Vec<Arc<Field>> = batch.schema().fields().iter().cloned().collect();
         let mut columns: Vec<ArrayRef> = batch.columns().to_vec();
-        let state = STATE_TABLES.contains(&table.name.as_str());
-        // A table handed on from upstream names the stage that wrote it now.
+        // A table handed on from upstream names the stage that writes it now.
         if let Ok(at) = batch.schema().index_of("stage") {
             fields.remove(at);
             columns.remove(at);
         }
-        if !state {
+        if !STATE_TABLES.contains(&table.name.as_str()) {
             let stage = StringArray::from_iter_values(std::iter::repeat_n(
                 self.stage.as_str(),
                 batch.num_rows(),
@@ -103,16 +110,11 @@ impl Provenance {
             fields.insert(0, Arc::new(Field::new("stage", DataType::Utf8, false)));
             columns.insert(0, Arc::new(stage));
         }
-        let with_stage = Table::new(
-            &table.name,
-            RecordBatch::try_new(Arc::new(Schema::new(fields.clone())), columns.clone())
-                .expect("one more column of the same length"),
-        );
         let metadata: std::collections::HashMap<String, String> =
-            self.metadata(&with_stage).into_iter().collect();
+            self.metadata(&table.name, &fields).into_iter().collect();
         let schema = Schema::new(fields).with_metadata(metadata);
         let batch = RecordBatch::try_new(Arc::new(schema), columns)
-            .expect("the same columns under a schema with metadata");
+            .expect("the same columns, and a stage column of their length");
         Table::new(&table.name, batch)
     }
 }

@@ -13,22 +13,28 @@ fn golden_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("golden")
 }
 
+/// `golden check` of the shared paper run against the committed golden files, with `extra`.
+fn golden_check(p: &Project, extra: &[&str]) -> Run {
+    let (dir, cache) = (golden_dir(), paper_cache());
+    let mut args = vec![
+        "golden",
+        "check",
+        "pipelines/paper.yaml",
+        "--golden",
+        dir.to_str().unwrap(),
+        "--cache",
+        cache.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    p.run(&args)
+}
+
 /// The paper pipeline (run once for all tests) checked once against the committed golden files.
 fn checked() -> &'static (&'static Project, Run) {
     static RUN: OnceLock<(&'static Project, Run)> = OnceLock::new();
     RUN.get_or_init(|| {
         let p = paper();
-        let (dir, cache) = (golden_dir(), paper_cache());
-        let r = p.run(&[
-            "golden",
-            "check",
-            "pipelines/paper.yaml",
-            "--golden",
-            dir.to_str().unwrap(),
-            "--cache",
-            cache.to_str().unwrap(),
-        ]);
-        (p, r)
+        (p, golden_check(p, &[]))
     })
 }
 
@@ -137,17 +143,7 @@ fn every_golden_figure_names_a_stage_of_the_pipeline_and_gives_a_reason() {
 #[test]
 fn golden_check_prints_its_comparison_as_json_and_the_run_its_figures_table() {
     let (p, text) = checked();
-    let (dir, cache) = (golden_dir(), paper_cache());
-    let r = p.run(&[
-        "golden",
-        "check",
-        "pipelines/paper.yaml",
-        "--golden",
-        dir.to_str().unwrap(),
-        "--cache",
-        cache.to_str().unwrap(),
-        "--json",
-    ]);
+    let r = golden_check(p, &["--json"]);
     assert_eq!(r.code, 0, "{}", r.describe());
     let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(j["format"], "edem-pipe.golden/1");

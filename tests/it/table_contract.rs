@@ -166,11 +166,3 @@ fn missing_values_are_null_and_answers_are_bools() {
     let cracks = counts.column_by_name("cracks").unwrap();
     assert_eq!(cracks.data_type(), &DataType::Int64);
 }
-
-#[test]
-fn the_state_tables_without_a_stage_column_are_those_that_carry_a_model() {
-    assert_eq!(
-        edem_pipe::stages::shared::scene::STATE_TABLES,
-        &STATE_TABLES[..]
-    );
-}

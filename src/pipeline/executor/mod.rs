@@ -236,6 +236,20 @@ pub fn run(
     Ok(reports)
 }
 
+/// The stages of a run that have an object (made or cached), with its directory, in run order.
+pub fn finished_objects(store: &Store, reports: &[StageReport]) -> Vec<(String, PathBuf)> {
+    reports
+        .iter()
+        .filter(|r| {
+            matches!(
+                r.status,
+                Status::Cached | Status::CachedByAnotherRun | Status::Ran(_)
+            )
+        })
+        .map(|r| (r.stage.clone(), store.object_dir(&r.key)))
+        .collect()
+}
+
 /// Whether an error says the cache cannot be written.
 fn read_only(e: &io::Error) -> bool {
     matches!(

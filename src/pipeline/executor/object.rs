@@ -207,8 +207,10 @@ fn write_object(
         // (the key, the code fingerprint) changes with every rerun.
         let content = content_hash(table)?;
         let table = &provenance.apply(table);
-        let metadata = provenance.metadata(table);
-        let metadata: Vec<(&str, String)> = metadata
+        // The schema's provenance in the file's metadata too (sorted: deterministic bytes).
+        let schema = table.batch.schema();
+        let metadata: Vec<(&str, String)> = schema
+            .metadata()
             .iter()
             .map(|(k, v)| (k.as_str(), v.clone()))
             .collect();

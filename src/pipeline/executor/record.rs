@@ -19,7 +19,6 @@ pub(super) fn record_history(
     reports: &[StageReport],
 ) -> io::Result<()> {
     let mut stages = Vec::new();
-    let mut objects = Vec::new();
     for r in reports {
         let Some(stage) = pipeline.stages.iter().find(|s| s.name == r.stage) else {
             continue;
@@ -31,9 +30,6 @@ pub(super) fn record_history(
             Status::Failed(why, _) => ("failed", why.to_string()),
             Status::Skipped => ("skipped", String::new()),
         };
-        if matches!(status, "cached" | "ran") {
-            objects.push((r.stage.clone(), store.object_dir(&r.key)));
-        }
         stages.push(history::StageRecord {
             stage: r.stage.clone(),
             kind: stage.kind.name.to_string(),
@@ -62,7 +58,7 @@ pub(super) fn record_history(
         ended_unix_s: ended,
         code_fingerprint: CODE_FINGERPRINT.to_string(),
         stages,
-        figures: figures::of_run(&objects),
+        figures: figures::of_run(&super::finished_objects(store, reports)),
     };
     history::record(store.root(), run).map(|_| ())
 }

@@ -81,29 +81,46 @@ pub fn golden_files(dir: &Path, pipeline: &str) -> Result<Vec<(PathBuf, GoldenFi
     Ok(out)
 }
 
-/// A figure of a finished stage's object: one of its figures (as the run's figures table
-/// holds it, [`figures::of_object`]), or its outputs' hash. A number the stage did not measure
-/// (null in its summary) is the word `none`, which a golden file pins as such.
-pub fn read_figure(object: &Path, figure: &str) -> Option<Value> {
-    if figure == "outputs_sha256" {
-        let m = manifest(object)?;
-        return m["outputs_sha256"].as_str().map(|s| Value::Text(s.into()));
-    }
-    let row = figure_row(object, figure)?;
-    Some(match (row.value, row.text) {
-        (Some(v), _) => Value::Number(v),
-        (None, Some(t)) => Value::Text(t),
-        (None, None) => Value::Text(NOT_MEASURED.into()),
-    })
-}
-
 /// The golden value of a figure that was not measured.
 pub const NOT_MEASURED: &str = "none";
 
-fn figure_row(object: &Path, figure: &str) -> Option<figures::FigureRow> {
-    figures::of_object("", object)
-        .into_iter()
-        .find(|r| r.figure == figure)
+/// The figures of the stages' objects, each object's read once: one of its figures (as the
+/// run's figures table holds it, [`figures::of_object`]) with its declared unit, or its outputs'
+/// hash. A number the stage did not measure (null in its summary) is the word `none`, which a
+/// golden file pins as such.
+struct Now<'a> {
+    objects: &'a HashMap<String, PathBuf>,
+    read: HashMap<String, Vec<figures::FigureRow>>,
+}
+
+impl<'a> Now<'a> {
+    fn new(objects: &'a HashMap<String, PathBuf>) -> Now<'a> {
+        Now {
+            objects,
+            read: HashMap::new(),
+        }
+    }
+
+    /// The value of `stage.figure` now, and its declared unit (None: no such stage or figure).
+    fn figure(&mut self, stage: &str, figure: &str) -> Option<(Value, String)> {
+        let dir = self.objects.get(stage)?;
+        if figure == "outputs_sha256" {
+            let m = manifest(dir)?;
+            let hash = m["outputs_sha256"].as_str()?;
+            return Some((Value::Text(hash.into()), String::new()));
+        }
+        let rows = self
+            .read
+            .entry(stage.to_string())
+            .or_insert_with(|| figures::of_object(stage, dir));
+        let row = rows.iter().find(|r| r.figure == figure)?;
+        let value = match (row.value, &row.text) {
+            (Some(v), _) => Value::Number(v),
+            (None, Some(t)) => Value::Text(t.clone()),
+            (None, None) => Value::Text(NOT_MEASURED.into()),
+        };
+        Some((value, row.unit.clone()))
+    }
 }
 
 fn manifest(object: &Path) -> Option<serde_json::Value> {
@@ -111,14 +128,10 @@ fn manifest(object: &Path) -> Option<serde_json::Value> {
     serde_json::from_str(&text).ok()
 }
 
-/// The unit a stage declared for a figure (its manifest's list of figures).
-pub fn declared_unit(object: &Path, figure: &str) -> Option<String> {
-    figure_row(object, figure).map(|r| r.unit)
-}
-
 /// Compares every figure of `files` with the objects of the stages (`objects`: stage name to
 /// object directory).
 pub fn compare(files: &[(PathBuf, GoldenFile)], objects: &HashMap<String, PathBuf>) -> Vec<Row> {
+    let mut now_of = Now::new(objects);
     let mut rows = Vec::new();
     for (path, file) in files {
         let shown = path
@@ -126,16 +139,15 @@ pub fn compare(files: &[(PathBuf, GoldenFile)], objects: &HashMap<String, PathBu
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         for f in &file.figures {
-            let object = objects.get(&f.stage);
-            let now = object.and_then(|dir| read_figure(dir, &f.figure));
-            let unit = object.and_then(|dir| declared_unit(dir, &f.figure));
-            let (pass, difference) = match (&now, unit) {
-                (Some(_), Some(unit)) if unit != f.unit => {
+            let found = now_of.figure(&f.stage, &f.figure);
+            let (pass, difference) = match &found {
+                Some((_, unit)) if f.figure != "outputs_sha256" && *unit != f.unit => {
                     (false, format!("unit '{}', declared '{unit}'", f.unit))
                 }
-                (Some(v), _) => f.compare(v),
-                (None, _) => (false, "missing".into()),
+                Some((v, _)) => f.compare(v),
+                None => (false, "missing".into()),
             };
+            let now = found.map(|(v, _)| v);
             rows.push(Row {
                 file: shown.clone(),
                 name: format!("{}.{}", f.stage, f.figure),
@@ -178,13 +190,11 @@ pub fn table(rows: &[Row]) -> String {
 /// Rewrites the values of `file` from `objects`, keeping tolerances and reasons; returns the
 /// new file and a line for every figure that moved.
 pub fn updated(file: &GoldenFile, objects: &HashMap<String, PathBuf>) -> (GoldenFile, Vec<String>) {
+    let mut now_of = Now::new(objects);
     let mut new = file.clone();
     let mut moved = Vec::new();
     for f in &mut new.figures {
-        let Some(now) = objects
-            .get(&f.stage)
-            .and_then(|dir| read_figure(dir, &f.figure))
-        else {
+        let Some((now, _)) = now_of.figure(&f.stage, &f.figure) else {
             moved.push(format!(
                 "{}.{}: missing, kept {}",
                 f.stage, f.figure, f.value
@@ -218,13 +228,18 @@ mod tests {
         crate::tables::write_parquet(&dir.join("summary.parquet"), &f.table(), &[]).unwrap();
         let manifest = serde_json::json!({"figures": f.declarations()});
         std::fs::write(dir.join("manifest.json"), manifest.to_string()).unwrap();
+        let objects: HashMap<String, PathBuf> = [("cut".to_string(), dir.clone())].into();
+        let mut now = Now::new(&objects);
         assert_eq!(
-            read_figure(&dir, "rupture_velocity_m_per_s"),
-            Some(Value::Text(NOT_MEASURED.into()))
+            now.figure("cut", "rupture_velocity_m_per_s"),
+            Some((Value::Text(NOT_MEASURED.into()), "m/s".to_string()))
         );
-        assert_eq!(read_figure(&dir, "vr_over_vp"), Some(Value::Number(0.5)));
-        assert_eq!(declared_unit(&dir, "vr_over_vp").as_deref(), Some("1"));
-        assert_eq!(read_figure(&dir, "absent"), None);
+        assert_eq!(
+            now.figure("cut", "vr_over_vp"),
+            Some((Value::Number(0.5), "1".to_string()))
+        );
+        assert_eq!(now.figure("cut", "absent"), None);
+        assert_eq!(now.figure("other", "vr_over_vp"), None);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

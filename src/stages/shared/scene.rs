@@ -15,23 +15,10 @@ use crate::tables::summary::Figures;
 pub const MODEL_TABLES: &[&str] = &["elements", "divisions", "pore_springs"];
 
 /// The list of table names a stage writes: every state table, then the given ones.
-macro_rules! state_tables_and {
-    ($($name:literal),* $(,)?) => {
-        &[
-            "elements",
-            "divisions",
-            "pore_springs",
-            "contacts",
-            "clock",
-            "neighbour_reference",
-            $($name),*
-        ]
-    };
-}
-pub(crate) use state_tables_and;
+pub(crate) use crate::tables::provenance::state_tables_and;
 
 /// Every table a model carries from one stage to the next.
-pub const STATE_TABLES: &[&str] = state_tables_and!();
+pub use crate::tables::provenance::STATE_TABLES;
 
 /// A guard parameter's value in a set of limits, as written.
 type LimitValue = fn(&GuardLimits) -> String;
