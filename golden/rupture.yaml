@@ -64,69 +64,69 @@ figures:
   value: yes
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-110
+- stage: barrier[scale=beta,factor=1.1]
   figure: vr_over_vp
   value: 0.34879672318670973
   unit: '1'
   relative: 0.00636
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.001478)
-- stage: barrier-110
+- stage: barrier[scale=beta,factor=1.1]
   figure: arrested
   value: no
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-120
+- stage: barrier[scale=beta,factor=1.2]
   figure: arrested
   value: yes
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-120
+- stage: barrier[scale=beta,factor=1.2]
   figure: arrest_x_m
   value: 746.6537434973179
   unit: m
   relative: 3.12e-6
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.001555)
-- stage: barrier-130
+- stage: barrier[scale=beta,factor=1.3]
   figure: arrested
   value: yes
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-130
+- stage: barrier[scale=beta,factor=1.3]
   figure: arrest_x_m
   value: 746.6537434973179
   unit: m
   relative: 3.12e-6
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.001555)
-- stage: barrier-random
+- stage: barrier-random[scale=beta]
   figure: arrested
   value: yes
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-random
+- stage: barrier-random[scale=beta]
   figure: arrest_x_m
   value: 746.6537434973179
   unit: m
   relative: 0.0299
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (14.89) and dt 8e-5 (0.001555)
-- stage: barrier-strain-110
+- stage: barrier[scale=strain,factor=1.1]
   figure: vr_over_vp
   value: 0.7932343075389368
   unit: '1'
   relative: 0.00962
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.005088)
-- stage: barrier-strain-120
+- stage: barrier[scale=strain,factor=1.2]
   figure: vr_over_vp
   value: 0.7451565186316901
   unit: '1'
   relative: 0.0268
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.01331)
-- stage: barrier-strain-130
+- stage: barrier[scale=strain,factor=1.3]
   figure: vr_over_vp
   value: 0.6830601236989465
   unit: '1'
   relative: 1e-6
   reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (1.267e-07)
-- stage: barrier-strain-random
+- stage: barrier-random[scale=strain]
   figure: vr_over_vp
   value: 0.7235125664502863
   unit: '1'
@@ -203,42 +203,42 @@ figures:
   value: reached_end
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-110
+- stage: barrier[scale=beta,factor=1.1]
   figure: outcome
   value: reached_end
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-120
+- stage: barrier[scale=beta,factor=1.2]
   figure: outcome
   value: arrested
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-130
+- stage: barrier[scale=beta,factor=1.3]
   figure: outcome
   value: arrested
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-random
+- stage: barrier-random[scale=beta]
   figure: outcome
   value: arrested
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-strain-110
+- stage: barrier[scale=strain,factor=1.1]
   figure: outcome
   value: reached_end
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-strain-120
+- stage: barrier[scale=strain,factor=1.2]
   figure: outcome
   value: reached_end
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-strain-130
+- stage: barrier[scale=strain,factor=1.3]
   figure: outcome
   value: reached_end
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
-- stage: barrier-strain-random
+- stage: barrier-random[scale=strain]
   figure: outcome
   value: reached_end
   unit: ''

@@ -113,59 +113,29 @@ stages:
     incite: &corner {x: 0.0, z: 0.0, count: 3}
     limits: &limits {duration: 1.5, quiet_time: 0.1}
 
-  # Section 6.3.2: barriers from the middle (x >= 750 m). Default reading: "C_EDEM and
-  # beta_cr" scaled as written (beta' = s*beta), the reading closest to the paper's sequence
-  # (README); the strain-to-failure and friction-angle readings follow as variants.
-  barrier-110:
+  # Section 6.3.2: barriers from the middle (x >= 750 m), one stage per reading and factor
+  # (`edem-pipe show pipelines/paper.yaml barrier` lists them). Readings of "C_EDEM and
+  # beta_cr" scaled: `beta`, as written (beta' = s*beta), the reading closest to the paper's
+  # sequence (README); `strain`, the strain to failure (beta' - 1 = s*(beta - 1)).
+  barrier:
     kind: rupture
     needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
-    barrier: {start: 750.0, factor: 1.1, scale: [cohesion, beta]}
-  barrier-120:
-    kind: rupture
-    needs: [fault-critical, fault-waves-wide]
-    incite: *corner
-    limits: *limits
-    barrier: {start: 750.0, factor: 1.2, scale: [cohesion, beta]}
-  barrier-130:
-    kind: rupture
-    needs: [fault-critical, fault-waves-wide]
-    incite: *corner
-    limits: *limits
-    barrier: {start: 750.0, factor: 1.3, scale: [cohesion, beta]}
+    barrier: {start: 750.0}
+    matrix:
+      barrier.scale: &readings {beta: [cohesion, beta], strain: [cohesion, strain]}
+      barrier.factor: [1.1, 1.2, 1.3]
+  # The random 100-150% barrier in both readings: one random field (the expansions of a matrix
+  # draw the same numbers), so the two readings are compared on the same barrier.
   barrier-random:
     kind: rupture
     needs: [fault-critical, fault-waves-wide]
     incite: *corner
     limits: *limits
-    barrier: {start: 750.0, random: [1.0, 1.5], scale: [cohesion, beta]}
-
-  # The strain-to-failure reading: beta' - 1 = s*(beta - 1).
-  barrier-strain-110:
-    kind: rupture
-    needs: [fault-critical, fault-waves-wide]
-    incite: *corner
-    limits: *limits
-    barrier: {start: 750.0, factor: 1.1, scale: [cohesion, strain]}
-  barrier-strain-120:
-    kind: rupture
-    needs: [fault-critical, fault-waves-wide]
-    incite: *corner
-    limits: *limits
-    barrier: {start: 750.0, factor: 1.2, scale: [cohesion, strain]}
-  barrier-strain-130:
-    kind: rupture
-    needs: [fault-critical, fault-waves-wide]
-    incite: *corner
-    limits: *limits
-    barrier: {start: 750.0, factor: 1.3, scale: [cohesion, strain]}
-  barrier-strain-random:
-    kind: rupture
-    needs: [fault-critical, fault-waves-wide]
-    incite: *corner
-    limits: *limits
-    barrier: {start: 750.0, random: [1.0, 1.5], scale: [cohesion, strain]}
+    barrier: {start: 750.0, random: [1.0, 1.5]}
+    matrix:
+      barrier.scale: *readings
 
   # The "cohesion and friction angle" reading (6.3.2.1): with tension cracks only, it cannot
   # slow the rupture; one factor shows it.
@@ -175,6 +145,14 @@ stages:
     incite: *corner
     limits: *limits
     barrier: {start: 750.0, factor: 1.3, scale: [cohesion, friction_angle]}
+
+  # The barrier family as one table (a row per stage, its reading and factor as columns):
+  # results/paper/barriers/collected.parquet.
+  barriers:
+    kind: collect
+    needs: [standard, barrier, barrier-random, barrier-angle-130]
+    figures: [rupture_velocity_m_per_s, vr_over_vp, outcome, arrested, arrest_x_m, front_reach_m,
+              tension_cracks, shear_cracks, steps, dt_fraction]
 
   # The same chain with Table 6.1's printed c_en = 2.0e7 N s/m (dt halved for its bound).
   printed-fault:
@@ -292,21 +270,19 @@ stages:
   # Every case beside the paper's figures: results/paper/summary.md.
   report:
     kind: report
-    needs: [standard, barrier-110, barrier-120, barrier-130, barrier-random,
-            barrier-strain-110, barrier-strain-120, barrier-strain-130, barrier-strain-random,
-            barrier-angle-130, printed-standard, compressive-standard, second-crack, crack-swarm,
+    needs: [standard, barrier, barrier-random, barrier-angle-130, printed-standard, compressive-standard, second-crack, crack-swarm,
             crack-swarm-weakened]
     title: "Rupture experiments of sections 6 and 7 beside the paper"
     cases:
       - {stage: standard, label: "standard (6.3.1)", paper_velocity: 2760, paper: "2.76 km/s, 0.90 Vp"}
-      - {stage: barrier-110, label: "110% barrier, beta as written", paper_velocity: 2270, paper: "2.27 km/s"}
-      - {stage: barrier-120, label: "120% barrier, beta as written", paper_velocity: 1800, paper: "1.8 km/s"}
-      - {stage: barrier-130, label: "130% barrier, beta as written", paper: "arrested near the barrier"}
-      - {stage: barrier-random, label: "random 100-150% barrier, beta as written", paper: "zigzag, then arrested inside"}
-      - {stage: barrier-strain-110, label: "110% barrier, strain to failure", paper_velocity: 2270, paper: "2.27 km/s"}
-      - {stage: barrier-strain-120, label: "120% barrier, strain to failure", paper_velocity: 1800, paper: "1.8 km/s"}
-      - {stage: barrier-strain-130, label: "130% barrier, strain to failure", paper: "arrested near the barrier"}
-      - {stage: barrier-strain-random, label: "random barrier, strain to failure", paper: "zigzag, then arrested inside"}
+      - {stage: "barrier[scale=beta,factor=1.1]", label: "110% barrier, beta as written", paper_velocity: 2270, paper: "2.27 km/s"}
+      - {stage: "barrier[scale=beta,factor=1.2]", label: "120% barrier, beta as written", paper_velocity: 1800, paper: "1.8 km/s"}
+      - {stage: "barrier[scale=beta,factor=1.3]", label: "130% barrier, beta as written", paper: "arrested near the barrier"}
+      - {stage: "barrier-random[scale=beta]", label: "random 100-150% barrier, beta as written", paper: "zigzag, then arrested inside"}
+      - {stage: "barrier[scale=strain,factor=1.1]", label: "110% barrier, strain to failure", paper_velocity: 2270, paper: "2.27 km/s"}
+      - {stage: "barrier[scale=strain,factor=1.2]", label: "120% barrier, strain to failure", paper_velocity: 1800, paper: "1.8 km/s"}
+      - {stage: "barrier[scale=strain,factor=1.3]", label: "130% barrier, strain to failure", paper: "arrested near the barrier"}
+      - {stage: "barrier-random[scale=strain]", label: "random barrier, strain to failure", paper: "zigzag, then arrested inside"}
       - {stage: barrier-angle-130, label: "130% barrier, cohesion and friction angle", paper: "arrested near the barrier"}
       - {stage: printed-standard, label: "standard, printed c_en = 2.0e7", paper_velocity: 2760, paper: "2.76 km/s"}
       - {stage: compressive-standard, label: "compressive pore springs (7.2)", paper_velocity: 2200, paper: "2.2 km/s, no tension cracks"}

@@ -9,6 +9,7 @@ pub mod analysis;
 pub mod cli;
 pub mod kernel;
 pub mod pipeline;
+pub mod report;
 pub mod stages;
 pub mod tables;
 pub mod words;

@@ -155,6 +155,20 @@ pub enum Command {
         #[command(subcommand)]
         action: GoldenAction,
     },
+    /// What accuracy costs: each `collect` stage of a pipeline that ran is a case; every run's
+    /// figures against the dt -> 0 reference, with its wall time, CPU time, peak memory, elements
+    /// and steps, and the Pareto front (results/PIPELINE/accuracy.{parquet,md,png}).
+    Accuracy {
+        /// The pipeline file (run it first: nothing here runs a stage).
+        pipeline: PathBuf,
+        /// The figures to report, in headline order (default: vr_over_vp, arrest_x_m, cracks,
+        /// energy_released_by_cracks_j).
+        #[arg(long, value_delimiter = ',')]
+        figures: Vec<String>,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+    },
     /// Stability bound of a pipeline's stage (from the model it starts from, in the cache), or
     /// of the paper's section-6 fault model (Table 6.1) for a time step.
     Timestep {

@@ -38,6 +38,7 @@ pub fn run(pipeline: &Pipeline, reports: &[StageReport], dry_run: bool) -> Strin
                 "reason": reason.map(ToString::to_string),
                 "error": error,
                 "seconds": r.seconds,
+                "steps_per_second": r.steps_per_second,
                 "key": (!r.key.is_empty()).then_some(&r.key),
                 "key_figure": (!r.key_figure.is_empty()).then_some(&r.key_figure),
             })

@@ -2,6 +2,7 @@
 //! [`dispatch`] runs the verb, `main.rs` prints the error once and sets the exit code
 //! ([`Exit`]). A closed stdout (`edem-pipe status ... | head`) ends the command quietly.
 
+pub mod accuracy;
 pub mod args;
 pub mod dag;
 pub mod gc;
@@ -219,14 +220,17 @@ pub fn results_dir(pipeline: &Path, flag: Option<&Path>) -> PathBuf {
     project.join("results")
 }
 
-/// Checks that named stages exist (for `--only`, `--force`, `show`).
-pub fn check_stage_names(
+/// The stages that names given on the command line stand for (`--only`, `--force`, `show`):
+/// a matrix's name stands for all its expansions. A name that is neither is refused.
+pub fn stage_names(
     loaded: &Loaded,
     names: &[String],
     option: &str,
-) -> Result<(), InputError> {
+) -> Result<Vec<String>, InputError> {
+    let mut out = Vec::new();
     for name in names {
-        if !loaded.pipeline.stages.iter().any(|s| &s.name == name) {
+        let stages = loaded.pipeline.named(name);
+        if stages.is_empty() {
             let hint = suggestion(name, loaded.pipeline.stages.iter().map(|s| s.name.as_str()));
             return Err(InputError::at(
                 &loaded.pipeline.file,
@@ -234,8 +238,9 @@ pub fn check_stage_names(
                 format!("{option} {name}: no such stage{hint}"),
             ));
         }
+        out.extend(stages.iter().map(|s| s.name.clone()));
     }
-    Ok(())
+    Ok(out)
 }
 
 /// The threads to use: as given, else every core.
@@ -343,6 +348,11 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
                 json: options.json,
             })
         }
+        Command::Accuracy {
+            pipeline,
+            figures,
+            cache,
+        } => print(&accuracy::accuracy(&pipeline, &figures, cache.as_deref())?),
         Command::Timestep {
             pipeline: Some(pipeline),
             stage,

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use super::{CliError, check_stage_names, load, note, print, results_dir};
+use super::{CliError, load, note, print, results_dir, stage_names};
 use crate::pipeline::executor::{self, RunOptions, StageReport, Status};
 use crate::pipeline::input_error::InputError;
 
@@ -36,11 +36,11 @@ pub struct RunArgs {
 /// Runs a pipeline and prints the run table; stages that failed make it an error.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let loaded = load(&args.pipeline, args.cache.as_deref())?;
-    check_stage_names(&loaded, &args.only, "--only")?;
-    check_stage_names(&loaded, &args.force, "--force")?;
+    let only = stage_names(&loaded, &args.only, "--only")?;
+    let force = stage_names(&loaded, &args.force, "--force")?;
     let options = RunOptions {
-        only: args.only.clone(),
-        force: args.force.clone(),
+        only,
+        force,
         dry_run: args.dry_run,
         jobs: args.jobs,
         threads: args.threads,
@@ -150,8 +150,8 @@ pub fn run_table(reports: &[StageReport]) -> String {
         .unwrap_or(0)
         .max(16);
     let mut out = format!(
-        "{:<width$} {:<10} {:>9}  key figure / reason\n",
-        "stage", "status", "seconds"
+        "{:<width$} {:<10} {:>9} {:>9}  key figure / reason\n",
+        "stage", "status", "seconds", "steps/s"
     );
     for r in reports {
         let (status, detail) = match &r.status {
@@ -162,10 +162,13 @@ pub fn run_table(reports: &[StageReport]) -> String {
             Status::Skipped => ("skipped", "a stage it needs failed".to_string()),
             Status::Failed(_, message) => ("FAILED", message.clone()),
         };
+        let rate = r
+            .steps_per_second
+            .map_or(String::new(), |v| crate::tables::summary::significant(v, 3));
         let _ = writeln!(
             out,
-            "{:<width$} {:<10} {:>9.3}  {}",
-            r.stage, status, r.seconds, detail
+            "{:<width$} {:<10} {:>9.3} {:>9}  {}",
+            r.stage, status, r.seconds, rate, detail
         );
     }
     out

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{CliError, check_stage_names, load};
+use super::{CliError, load, stage_names};
 use crate::pipeline::executor::{self, Status, load_tables, read_manifest};
 use crate::tables::summary::{self, Declaration, Value};
 
@@ -16,7 +16,10 @@ pub fn show(
     json: bool,
 ) -> Result<String, CliError> {
     let loaded = load(pipeline, cache)?;
-    check_stage_names(&loaded, &[stage.to_string()], "show")?;
+    let named = stage_names(&loaded, &[stage.to_string()], "show")?;
+    if named.len() > 1 || named[0] != stage {
+        return show_matrix(&loaded, stage, &named, json);
+    }
     let reports = executor::plan(
         &loaded.pipeline,
         &loaded.dag,
@@ -130,4 +133,50 @@ fn show_json(
         "tables": tables,
         "figures": figures,
     }))
+}
+
+/// `show MATRIX`: each expansion of the matrix, cached or why it would run, with its key
+/// figure.
+fn show_matrix(
+    loaded: &super::Loaded,
+    base: &str,
+    named: &[String],
+    json: bool,
+) -> Result<String, CliError> {
+    let reports = executor::plan(&loaded.pipeline, &loaded.dag, &loaded.store, named)?;
+    let rows: Vec<&executor::StageReport> = named
+        .iter()
+        .filter_map(|n| reports.iter().find(|r| &r.stage == n))
+        .collect();
+    if json {
+        let stages: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|r| {
+                let point = loaded.pipeline.named(&r.stage)[0].matrix.clone();
+                let values: serde_json::Map<String, serde_json::Value> = point
+                    .map(|p| p.values.into_iter().map(|(k, v)| (k, v.into())).collect())
+                    .unwrap_or_default();
+                serde_json::json!({
+                    "stage": r.stage,
+                    "values": values,
+                    "cached": !matches!(r.status, Status::WouldRun(_)),
+                    "key": r.key,
+                    "key_figure": r.key_figure,
+                })
+            })
+            .collect();
+        let out =
+            serde_json::json!({"format": "edem-pipe.matrix/1", "matrix": base, "stages": stages});
+        return Ok(serde_json::to_string_pretty(&out).unwrap_or_default() + "\n");
+    }
+    let width = named.iter().map(String::len).max().unwrap_or(0);
+    let mut out = format!("matrix {base}: {} stages\n", named.len());
+    for r in rows {
+        let status = match &r.status {
+            Status::WouldRun(reason) => format!("would run: {reason}"),
+            _ => format!("cached  {}", r.key_figure),
+        };
+        let _ = writeln!(out, "  {:<width$}  {status}", r.stage);
+    }
+    Ok(out)
 }

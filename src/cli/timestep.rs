@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{CliError, check_stage_names, load};
+use super::{CliError, load, stage_names};
 use crate::kernel::{
     Integrator, LatticeSupports, Material, PoreSpringSet, SceneConfig, Simulation, square_lattice,
 };
@@ -68,7 +68,14 @@ pub fn timestep(rows: usize, columns: usize, dt: f64, paper: bool) -> Result<Str
 /// on (which must be in the cache), with the stage's own dt and integrator.
 pub fn of_stage(pipeline: &Path, stage: &str, cache: Option<&Path>) -> Result<String, CliError> {
     let loaded = load(pipeline, cache)?;
-    check_stage_names(&loaded, &[stage.to_string()], "timestep")?;
+    let named = stage_names(&loaded, &[stage.to_string()], "timestep")?;
+    if named.len() > 1 || named[0] != stage {
+        return Err(CliError::Usage(format!(
+            "{stage} is a matrix of {} stages: name one ({}, ...)",
+            named.len(),
+            named[0]
+        )));
+    }
     let p = &loaded.pipeline;
     let s = p.stages.iter().position(|x| x.name == stage).unwrap_or(0);
     let spec = &p.stages[s];

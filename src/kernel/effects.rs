@@ -1,6 +1,12 @@
 //! The effects a scene asks for. The kernel computes only these: per-pair effects select a
 //! compile-time specialised pair pass (a disabled effect is not in the loop that runs), per-step
 //! effects are checked once per step, outside the element loop.
+//!
+//! A scene asks for less than its configuration allows where a term would add nothing: the
+//! contact dashpots when every division's c_en and c_es are zero, the pore dashpots when every
+//! c_pn and c_ps are zero, the pore springs when the model has none
+//! ([`Simulation::active_effects`](super::Simulation::active_effects)). A zero coefficient
+//! then costs nothing, and the result is the same bit for bit as with the term computed.
 
 /// Which physics a scene computes. `Effects::default()` is everything but gravity and global
 /// damping, the usual EDEM fracture scene.
@@ -51,6 +57,45 @@ impl Effects {
         pore_dashpots: false,
         global_damping: false,
     };
+
+    /// The effects on in both.
+    pub fn and(self, o: Effects) -> Effects {
+        Effects {
+            gravity: self.gravity && o.gravity,
+            rotation: self.rotation && o.rotation,
+            contact_dashpots: self.contact_dashpots && o.contact_dashpots,
+            friction: self.friction && o.friction,
+            pore_springs: self.pore_springs && o.pore_springs,
+            pore_dashpots: self.pore_dashpots && o.pore_dashpots,
+            global_damping: self.global_damping && o.global_damping,
+        }
+    }
+
+    /// The effects on in either.
+    pub fn or(self, o: Effects) -> Effects {
+        Effects {
+            gravity: self.gravity || o.gravity,
+            rotation: self.rotation || o.rotation,
+            contact_dashpots: self.contact_dashpots || o.contact_dashpots,
+            friction: self.friction || o.friction,
+            pore_springs: self.pore_springs || o.pore_springs,
+            pore_dashpots: self.pore_dashpots || o.pore_dashpots,
+            global_damping: self.global_damping || o.global_damping,
+        }
+    }
+
+    /// Each effect by its name in pipeline files, in a fixed order.
+    pub fn named(self) -> [(&'static str, bool); 7] {
+        [
+            ("rotation", self.rotation),
+            ("friction", self.friction),
+            ("contact_dashpots", self.contact_dashpots),
+            ("pore_springs", self.pore_springs),
+            ("pore_dashpots", self.pore_dashpots),
+            ("gravity", self.gravity),
+            ("global_damping", self.global_damping),
+        ]
+    }
 
     /// Every effect.
     pub const ALL: Effects = Effects {

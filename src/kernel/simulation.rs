@@ -46,6 +46,10 @@ pub struct SceneConfig {
     /// Keep the energy ledger (`energy.rs`); off, the passes that run do not compute it
     /// (default: false).
     pub energy_ledger: bool,
+    /// Leave out the terms that the scene's constants make zero (`effects.rs`; default: true).
+    /// Off, every effect in `effects` is computed, zero or not (to test that leaving them out
+    /// changes nothing).
+    pub derive_effects: bool,
 }
 
 impl SceneConfig {
@@ -60,6 +64,7 @@ impl SceneConfig {
             skin,
             allow_unstable_dt: false,
             energy_ledger: false,
+            derive_effects: true,
         }
     }
 }
@@ -124,6 +129,10 @@ pub struct Simulation {
     pair_energy: Vec<PairEnergy>,
     element_energy: Vec<ElementEnergy>,
     ledger: Option<EnergyLedger>,
+    /// The effects the next step computes: the configuration's, less what the scene makes zero.
+    active: Effects,
+    /// The effects some step computed.
+    ran: Effects,
 }
 
 impl Simulation {
@@ -193,6 +202,8 @@ impl Simulation {
             pair_energy: Vec::new(),
             element_energy: Vec::new(),
             ledger: config.energy_ledger.then(EnergyLedger::default),
+            active: config.effects,
+            ran: Effects::NONE,
         };
         sim.rebuild_tables();
         sim.bond_rest = pack_bonds(&sim.pore_springs);
@@ -324,6 +335,35 @@ impl Simulation {
     /// Turns effects on or off between steps.
     pub fn set_effects(&mut self, effects: Effects) {
         self.config.effects = effects;
+        self.update_active();
+    }
+
+    /// The effects the next step computes: the configuration's, less the terms the scene's
+    /// constants make zero (dashpots with zero coefficients in every division, pore springs in
+    /// a model without any).
+    pub fn active_effects(&self) -> Effects {
+        self.active
+    }
+
+    /// The effects that some step of this simulation computed (since it was made or resumed).
+    pub fn effects_ran(&self) -> Effects {
+        self.ran
+    }
+
+    fn update_active(&mut self) {
+        let mut needed = Effects::ALL;
+        if self.config.derive_effects {
+            needed.contact_dashpots = self
+                .contact_table
+                .iter()
+                .any(|c| c.normal_damping != 0.0 || c.shear_damping != 0.0);
+            needed.pore_dashpots = self
+                .pore_table
+                .iter()
+                .any(|c| c.normal_damping != 0.0 || c.shear_damping != 0.0);
+            needed.pore_springs = !self.pore_springs.is_empty();
+        }
+        self.active = self.config.effects.and(needed);
     }
 
     /// After element positions were set by hand (a uniform strain, say): the neighbour list
@@ -339,6 +379,7 @@ impl Simulation {
         self.bond_rest = pack_bonds(&self.pore_springs);
         self.force.resize(self.elements.len(), [0.0; 3]);
         self.needs_rebuild = true;
+        self.update_active();
     }
 
     fn rebuild_tables(&mut self) {
@@ -347,6 +388,7 @@ impl Simulation {
             .map(|k| ContactConstants::between(&self.materials[k / d], &self.materials[k % d]))
             .collect();
         self.pore_table = self.materials.iter().map(PoreConstants::of).collect();
+        self.update_active();
     }
 
     /// The time-step bound of the scene as it is now.
@@ -356,7 +398,7 @@ impl Simulation {
             pores: &self.pore_springs,
             contacts: &self.neighbours.contacts,
             materials: &self.materials,
-            effects: self.config.effects,
+            effects: self.active,
             integrator: self.config.integrator,
             global_damping: self.config.global_damping,
         })
@@ -381,7 +423,8 @@ impl Simulation {
         }
         // 2. pairs
         pack_kinematics(&self.elements, &mut self.kinematics);
-        let fx = self.config.effects;
+        let fx = self.active;
+        self.ran = self.ran.or(fx);
         let (nb, nc) = (self.pore_springs.len(), self.neighbours.contacts.len());
         self.pair_force.resize(2 * (nb + nc), [0.0; 3]);
         let (bond_out, contact_out) = self.pair_force.split_at_mut(2 * nb);

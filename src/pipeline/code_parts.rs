@@ -96,6 +96,7 @@ pub const KINDS: &[(&str, Kernel, &[&str])] = &[
         &["fault/wave_speed.rs", "fault/wave_measure.rs"],
     ),
     ("report", Kernel::None, &["report.rs"]),
+    ("collect", Kernel::None, &["collect.rs"]),
     ("compress", Steps, &["crust/compress.rs"]),
     (
         "shear-box",
@@ -117,8 +118,10 @@ pub const MODEL_FILES: &[&str] = &[
     "strength.rs",
 ];
 
-/// Under `src/stages`, never covered (checks, not results).
-const NOT_RESULTS: &[&str] = &["plan.rs"];
+/// Under `src/stages`, never covered: checks, not results (`plan.rs`), and the fidelity
+/// presets, whose values reach a result only through the resolved parameters that the key
+/// hashes anyway (`dt_fraction`, `integrator`, `effects`).
+const NOT_RESULTS: &[&str] = &["plan.rs", "params/fidelity.rs"];
 
 /// The fingerprints of a source tree: one per kind, and the whole (a hash of them all).
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -20,6 +20,14 @@ use super::spelling::{Spelling, Written};
 pub enum DirtyReason {
     /// It never ran on this cache under this pipeline.
     New,
+    /// A new expansion of a matrix (a value added or edited in its list): how it differs from
+    /// the expansion of the last run nearest to it.
+    NewInMatrix {
+        /// That expansion.
+        nearest: String,
+        /// The first difference from it.
+        change: Box<DirtyReason>,
+    },
     /// `--force` named it.
     Forced,
     /// The last run made it with this key, and the object is gone (removed by hand or by gc).
@@ -90,6 +98,9 @@ impl fmt::Display for DirtyReason {
         let short = |s: &str| s.chars().take(8).collect::<String>();
         match self {
             DirtyReason::New => f.write_str("new"),
+            DirtyReason::NewInMatrix { nearest, change } => {
+                write!(f, "new in the matrix: {change} (from {nearest})")
+            }
             DirtyReason::Forced => f.write_str("forced"),
             DirtyReason::ObjectMissing => f.write_str("cache object missing"),
             DirtyReason::SchemeChanged { field, old, new } => {

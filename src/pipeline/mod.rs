@@ -10,6 +10,7 @@
 //! - `golden`: the figures pinned by golden files; `figures`: a run's figures as one list;
 //!   `history`: every run recorded, and two compared; `code_parts`: the code fingerprints.
 
+pub mod accuracy;
 pub mod budget;
 pub mod code_parts;
 pub mod dag;

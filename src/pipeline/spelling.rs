@@ -111,6 +111,19 @@ impl Spelling {
         s
     }
 
+    /// The fields a stage's `matrix` sets (its key `path`, as written) are written at that
+    /// key, which stands at `position`.
+    pub fn swept(&mut self, path: &str, position: (usize, usize)) {
+        let under = |k: &str| {
+            k.strip_prefix(path)
+                .is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
+        };
+        for w in self.fields.values_mut().filter(|w| under(&w.key)) {
+            w.position = position;
+            w.place = Some("the matrix".into());
+        }
+    }
+
     fn add(&mut self, text: &KeyIndex, base: &[&str], path: &[&str], place: Option<String>) {
         let full: Vec<&str> = base.iter().chain(path).copied().collect();
         self.fields.insert(

@@ -9,8 +9,10 @@
 //! - [`shared`]: what both use: the scene and its energy ledger and guards, damping to rest,
 //!   bonding, press and pre-shear, the critical parameters, the fracture demand;
 //! - [`report`]: the experiments' figures beside the paper's;
+//! - [`collect`]: the summaries of many stages (a matrix) as one table;
 //! - [`params`]: parameters, their shared groups and their resolution.
 
+pub mod collect;
 pub mod crust;
 pub mod fault;
 pub mod params;
@@ -38,6 +40,9 @@ pub struct StageKind {
     pub version: u32,
     /// Whether the stage draws random numbers (then its derived seed is part of its key).
     pub uses_seed: bool,
+    /// Whether its results name the stages it needs (a `collect` table's `stage` column): then
+    /// their names are part of its parameters, so a renamed upstream reruns it.
+    pub names_upstream: bool,
     /// Tables it reads from the stages it needs.
     pub reads: &'static [&'static str],
     /// Tables it writes (`summary` among them: its figures).
@@ -86,6 +91,7 @@ pub static REGISTRY: &[StageKind] = &[
     fault::crack_swarm::KIND,
     fault::wave_speed::KIND,
     report::KIND,
+    collect::KIND,
     crust::compress::KIND,
     crust::shear_box::KIND,
     crust::fracture_by_beta::KIND,

@@ -294,7 +294,6 @@ pub fn dynamic_base<'a>(
     integration: &crate::stages::params::Integration,
 ) -> Result<(&'a ModelShape, Work), ParamError> {
     let model = input.model()?;
-    let dt = integration.dt();
     let m = &model.material;
     let k = if model.pore_springs > 0 {
         m.element_normal_stiffness.max(m.pore_normal_stiffness)
@@ -303,6 +302,12 @@ pub fn dynamic_base<'a>(
     };
     let omega = (2.0 * k / model.min_mass).sqrt();
     let limit = 2.0 / omega;
+    // A dt_fraction stage plans with a twentieth of the pair limit as the model's bound. The
+    // kernel's bound sees every contact, the shear springs with the elements' rotation and the
+    // dashpots: on the paper's fault lattice it is 0.080 of the pair limit (2.61e-4 s against
+    // 3.28e-3 s, at radius 2.5 m and at 1.25 m alike), so a twentieth over-estimates the steps
+    // there by 1.6x rather than under-estimating them.
+    let dt = integration.plan_bound(0.05 * limit);
     let verlet = integration
         .integrator
         .is_none_or(|i| i == crate::stages::params::IntegratorName::Verlet);

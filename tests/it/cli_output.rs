@@ -8,22 +8,22 @@ use crate::support::{DEMO, Project};
 
 /// The run table with its seconds column (characters 29 to 37) redacted.
 fn redact_seconds(table: &str) -> String {
+    // the seconds column, then the steps/s column (blank for a stage that steps nothing)
     table
         .lines()
         .map(|l| {
             let chars: Vec<char> = l.chars().collect();
-            if chars.len() > 38
-                && chars[28..38]
-                    .iter()
-                    .collect::<String>()
-                    .trim()
-                    .parse::<f64>()
-                    .is_ok()
-            {
+            let cell = |a: usize, b: usize| chars[a..b].iter().collect::<String>();
+            if chars.len() > 48 && cell(28, 38).trim().parse::<f64>().is_ok() {
+                let rate = match cell(38, 48).trim() {
+                    "" => "          ".to_string(),
+                    r if r.parse::<f64>().is_ok() => " [steps/s]".to_string(),
+                    r => panic!("steps/s is '{r}' in: {l}"),
+                };
                 format!(
-                    "{}    [secs]{}",
-                    chars[..28].iter().collect::<String>(),
-                    chars[38..].iter().collect::<String>()
+                    "{}    [secs]{rate}{}",
+                    cell(0, 28),
+                    chars[48..].iter().collect::<String>()
                 )
             } else {
                 l.to_string()
@@ -76,7 +76,8 @@ fn messages_of_bad_input_name_the_field_as_written_at_its_position() {
         ("bad inline C", DEMO.replace("    material: rock\n    rows: 5", "    material: {preset: paper-table-6-1, C: -1}\n    rows: 5")),
         ("misspelt field", DEMO.replace("alpha: 1.1", "alpah: 1.1")),
         ("misspelt nested field", DEMO.replace("    alpha: 1.1\n", "    alpha: 1.1\n  cut:\n    kind: rupture\n    needs: bonds\n    dt: 1.0e-4\n    incite: {x: 0, z: 0, countt: 3}\n    limits: {duration: 0.1, quiet_time: 0.05}\n")),
-        ("no dt anywhere", DEMO.replace("    alpha: 1.1\n", "    alpha: 1.1\n  press:\n    kind: press\n    needs: bonds\n    displacement: -0.1\n    rate: 0.5\n")),
+        ("dt and dt_fraction", DEMO.replace("    alpha: 1.1\n", "    alpha: 1.1\n  press:\n    kind: press\n    needs: bonds\n    dt: 1.0e-4\n    dt_fraction: 0.2\n    displacement: -0.1\n    rate: 0.5\n")),
+        ("unknown fidelity", DEMO.replace("seed: 7\n", "seed: 7\ndefaults:\n  fidelity: standrd\n")),
         ("unknown integrator", DEMO.replace("seed: 7\n", "seed: 7\ndefaults:\n  dt: 1.0e-4\n  integrator: verlett\n")),
         ("bad guard limit", DEMO.replace("seed: 7\n", "seed: 7\ndefaults:\n  dt: 1.0e-4\n  guards: {every: 0}\n")),
     ];

@@ -55,11 +55,11 @@ fn the_paper_pipeline_matches_its_golden_files() {
 }
 
 #[test]
-fn a_moved_barrier_factor_fails_exactly_the_figure_it_moves() {
+fn a_moved_random_barrier_fails_exactly_the_figure_it_moves() {
     let p = from_paper("golden-perturbed");
     let edited = PAPER.replacen(
-        "barrier: {start: 750.0, factor: 1.1, scale: [cohesion, strain]}",
-        "barrier: {start: 750.0, factor: 1.3, scale: [cohesion, strain]}",
+        "barrier: {start: 750.0, random: [1.0, 1.5]}",
+        "barrier: {start: 750.0, random: [1.0, 1.8]}",
         1,
     );
     assert_ne!(edited, PAPER);
@@ -75,7 +75,7 @@ fn a_moved_barrier_factor_fails_exactly_the_figure_it_moves() {
     assert_eq!(r.code, 1, "{}", r.describe());
     assert_eq!(
         failing(&r),
-        ["barrier-strain-110.vr_over_vp"],
+        ["barrier-random[scale=strain].vr_over_vp"],
         "{}",
         r.describe()
     );
@@ -83,7 +83,7 @@ fn a_moved_barrier_factor_fails_exactly_the_figure_it_moves() {
     let line = r
         .stdout
         .lines()
-        .find(|l| l.starts_with("barrier-strain-110.vr_over_vp"))
+        .find(|l| l.starts_with("barrier-random[scale=strain].vr_over_vp"))
         .unwrap();
     assert!(line.contains('%') && line.ends_with("FAIL"), "{line}");
 }
@@ -118,14 +118,21 @@ fn deterministic_stage_hashes_are_the_same_on_one_thread() {
     assert_eq!(checked, 5);
 }
 
+/// The stages of pipelines/paper.yaml, matrices expanded.
+fn paper_stages() -> Vec<String> {
+    let p = edem_pipe::pipeline::spec::parse("paper.yaml", PAPER).unwrap();
+    p.stages.into_iter().map(|s| s.name).collect()
+}
+
 #[test]
 fn every_golden_figure_names_a_stage_of_the_pipeline_and_gives_a_reason() {
     let files = golden_files(&golden_dir(), "paper").unwrap();
     assert_eq!(files.len(), 2);
     for (path, file) in files {
         for f in &file.figures {
+            // a matrix's expansion is named `base[...]` by its values (the dag lists them)
             assert!(
-                PAPER.contains(&format!("\n  {}:\n", f.stage)),
+                paper_stages().contains(&f.stage),
                 "{}: no stage {}",
                 path.display(),
                 f.stage

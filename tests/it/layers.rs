@@ -1,4 +1,4 @@
-//! The layers point one way: cli -> pipeline -> stages -> {tables, analysis} -> kernel. A file
+//! The layers point one way: cli -> pipeline -> stages -> {tables, analysis, report} -> kernel. A file
 //! may use its own layer and the layers below it; `words` (the "did you mean" helper) sits
 //! below everything and imports nothing of ours; the kernel imports nothing of ours and does
 //! no I/O; the kernel's modules import one another without a loop.
@@ -11,12 +11,12 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The rank of each layer; a file may import from layers of lower rank and from its own.
-/// `tables` and `analysis` share a rank but are separate: neither imports the other.
+/// `tables`, `analysis` and `report` share a rank but are separate: none imports another.
 fn rank(layer: &str) -> Option<u8> {
     Some(match layer {
         "words" => 0,
         "kernel" => 1,
-        "tables" | "analysis" => 2,
+        "tables" | "analysis" | "report" => 2,
         "stages" => 3,
         "pipeline" => 4,
         "cli" => 5,

@@ -5,6 +5,7 @@
 mod scenes;
 mod support;
 
+mod accuracy_study;
 mod bad_input;
 mod cli_json;
 mod cli_output;
@@ -33,6 +34,7 @@ mod shared_cache;
 mod stability;
 mod state_continuation;
 mod supports;
+mod sweeps;
 mod table_contract;
 mod tables_in_polars;
 mod time_step;

@@ -64,10 +64,10 @@ fn the_critical_beta_is_the_largest_stretch_at_rest_and_nothing_cracks_before_it
 #[test]
 fn for_every_barrier_reading_vr_does_not_rise_with_the_barrier_factor() {
     let standard = speed("standard");
-    for reading in ["barrier", "barrier-strain"] {
-        let v: Vec<f64> = ["110", "120", "130"]
+    for reading in ["beta", "strain"] {
+        let v: Vec<f64> = ["1.1", "1.2", "1.3"]
             .iter()
-            .map(|f| speed(&format!("{reading}-{f}")))
+            .map(|f| speed(&format!("barrier[scale={reading},factor={f}]")))
             .collect();
         assert!(v[0] < standard, "{reading}: {v:?} against {standard}");
         assert!(v[0] >= v[1] && v[1] >= v[2], "{reading}: {v:?}");
@@ -82,10 +82,14 @@ fn for_every_barrier_reading_vr_does_not_rise_with_the_barrier_factor() {
 
 #[test]
 fn the_default_reading_slows_at_110_and_arrests_at_the_barrier_from_120() {
-    let s110 = summary("barrier-110");
-    assert!(speed("barrier-110") < speed("standard"));
+    let s110 = summary("barrier[scale=beta,factor=1.1]");
+    assert!(speed("barrier[scale=beta,factor=1.1]") < speed("standard"));
     assert!(number(&s110, "front_reach_m") > 900.0);
-    for stage in ["barrier-120", "barrier-130", "barrier-random"] {
+    for stage in [
+        "barrier[scale=beta,factor=1.2]",
+        "barrier[scale=beta,factor=1.3]",
+        "barrier-random[scale=beta]",
+    ] {
         let s = summary(stage);
         assert_eq!(text(&s, "arrested"), "yes", "{stage}");
         let x = number(&s, "arrest_x_m");
@@ -96,12 +100,16 @@ fn the_default_reading_slows_at_110_and_arrests_at_the_barrier_from_120() {
 #[test]
 fn the_110_barrier_is_not_called_an_arrest_it_crosses_the_barrier_to_the_end() {
     // the paper-literal law stopped it 20 m from the end columns, and that was called an arrest
-    let s = summary("barrier-110");
+    let s = summary("barrier[scale=beta,factor=1.1]");
     assert_eq!(text(&s, "stopped"), "no crack for quiet_time");
     assert_eq!(text(&s, "outcome"), "reached_end");
     assert_eq!(text(&s, "arrested"), "no");
     assert!(number(&s, "end_distance_m") <= number(&s, "reached_within_m"));
-    for stage in ["barrier-120", "barrier-130", "barrier-random"] {
+    for stage in [
+        "barrier[scale=beta,factor=1.2]",
+        "barrier[scale=beta,factor=1.3]",
+        "barrier-random[scale=beta]",
+    ] {
         let s = summary(stage);
         assert_eq!(text(&s, "outcome"), "arrested", "{stage}");
         assert!(number(&s, "end_distance_m") > number(&s, "end_zone_m"));
@@ -188,13 +196,16 @@ fn the_summary_table_lists_every_case_beside_the_paper() {
 }
 
 #[test]
-fn editing_only_a_barrier_factor_reruns_only_that_barrier_and_the_report() {
+fn editing_one_barrier_factor_reruns_only_its_expansions_and_the_report() {
     let p = from_paper("paper-edit");
-    let edited = PAPER.replacen(
-        "barrier: {start: 750.0, factor: 1.2, scale: [cohesion, beta]}",
-        "barrier: {start: 750.0, factor: 1.25, scale: [cohesion, beta]}",
-        1,
-    );
+    // the factor in the matrix, and the report's two cases of it
+    let edited = PAPER
+        .replacen(
+            "barrier.factor: [1.1, 1.2, 1.3]",
+            "barrier.factor: [1.1, 1.25, 1.3]",
+            1,
+        )
+        .replace("factor=1.2]\"", "factor=1.25]\"");
     assert_ne!(edited, PAPER);
     p.write("pipelines/paper.yaml", &edited);
     let r = p.ok(&["run", "pipelines/paper.yaml", "--only", "report"]);
@@ -204,11 +215,26 @@ fn editing_only_a_barrier_factor_reruns_only_that_barrier_and_the_report() {
         .filter(|l| l.split_whitespace().nth(1) == Some("ran"))
         .filter_map(|l| l.split_whitespace().next())
         .collect();
-    assert_eq!(ran, ["barrier-120", "report"], "{}", r.describe());
-    assert!(
-        r.stdout.contains("barrier.factor 1.2 -> 1.25"),
+    assert_eq!(
+        ran,
+        [
+            "barrier[scale=beta,factor=1.25]",
+            "barrier[scale=strain,factor=1.25]",
+            "report"
+        ],
         "{}",
         r.describe()
+    );
+    // each new expansion says how it differs from its nearest one of the last run
+    let line = r
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("barrier[scale=beta,factor=1.25]"))
+        .unwrap();
+    assert!(
+        line.contains("new in the matrix: barrier.factor 1.2 -> 1.25")
+            && line.contains("(from barrier[scale=beta,factor=1.2])"),
+        "{line}"
     );
 }
 
@@ -219,12 +245,12 @@ fn a_rupture_gives_the_same_bytes_on_one_and_two_threads() {
     let manifest = |p: &Project| {
         let link = p
             .dir
-            .join("results/paper/barrier-strain-random/manifest.json");
+            .join("results/paper/barrier-random[scale=strain]/manifest.json");
         let m: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(link).unwrap()).unwrap();
         m["outputs_sha256"].as_str().unwrap().to_string()
     };
-    let stage = "barrier-strain-random";
+    let stage = "barrier-random[scale=strain]";
     let args = [
         "run",
         "pipelines/paper.yaml",

@@ -3,23 +3,11 @@
 //! still cracking. Each on a short fault (300 m), from one shared critical state; and the
 //! critical values found statically beside the ramp.
 
-use crate::support::Project;
+use crate::support::{Project, short_fault};
 use edem_pipe::tables::summary::{number, text};
 use edem_pipe::tables::{Table, read_parquet};
 
-const OUTCOMES: &str = "\
-pipeline: outcomes
-seed: 3
-defaults: {dt: 1.0e-4}
-materials:
-  rock: {preset: paper-table-6-1, c_en: 2.0e6}
-stages:
-  fault: {kind: lattice, material: rock, rows: 5, columns: 60, radius: 2.5}
-  bonds: {kind: bond, needs: fault}
-  press: {kind: press, needs: bonds, displacement: -0.1, rate: 0.5, end_columns: follow}
-  shear: {kind: preshear, needs: press, displacement: -4.0, rate: 5.0, end_columns: follow}
-  critical: {kind: critical, needs: shear, apply: [beta], cohesion_otherwise: 5.0e9}
-  static:
+const OUTCOMES_STAGES: &str = "  static:
     kind: critical
     needs: shear
     apply: [beta, cohesion]
@@ -58,7 +46,7 @@ fn summaries() -> &'static Project {
     static RUN: std::sync::OnceLock<Project> = std::sync::OnceLock::new();
     RUN.get_or_init(|| {
         let p = Project::new("rupture-outcomes");
-        p.write("outcomes.yaml", OUTCOMES);
+        p.write("outcomes.yaml", &short_fault("outcomes", OUTCOMES_STAGES));
         p.ok(&["run", "outcomes.yaml", "--jobs", "2"]);
         p
     })

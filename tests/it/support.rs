@@ -235,3 +235,23 @@ stages:
     needs: [fault]
     alpha: 1.1
 ";
+
+/// A pipeline on the short fault (5 x 60 elements, 300 m) prepared as the paper's: lattice,
+/// bonds, press, pre-shear and the critical beta; `stages` (indented two spaces) follow.
+pub fn short_fault(pipeline: &str, stages: &str) -> String {
+    format!(
+        "\
+pipeline: {pipeline}
+seed: 3
+defaults: {{dt: 1.0e-4}}
+materials:
+  rock: {{preset: paper-table-6-1, c_en: 2.0e6}}
+stages:
+  fault: {{kind: lattice, material: rock, rows: 5, columns: 60, radius: 2.5}}
+  bonds: {{kind: bond, needs: fault}}
+  press: {{kind: press, needs: bonds, displacement: -0.1, rate: 0.5, end_columns: follow}}
+  shear: {{kind: preshear, needs: press, displacement: -4.0, rate: 5.0, end_columns: follow}}
+  critical: {{kind: critical, needs: shear, apply: [beta], cohesion_otherwise: 5.0e9}}
+{stages}"
+    )
+}

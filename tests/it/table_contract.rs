@@ -125,7 +125,12 @@ fn every_table_of_a_paper_run_keeps_the_contract_scripts_rely_on() {
             problems.push(format!("{shown}: 'stage' column present: {}", !event));
         }
         for (field, column) in schema.fields().iter().zip(batch.columns()) {
-            if let Some(p) = broken(field.name(), column, field.metadata().get(UNIT_KEY)) {
+            // a `collect` table's matrix parameter holds the values as the stages' names spell
+            // them; its unit is the parameter's own (README), not restated
+            let swept = field.metadata().get("matrix_parameter").is_some();
+            let unit = field.metadata().get(UNIT_KEY);
+            let unit = if swept { Some(&String::new()) } else { unit };
+            if let Some(p) = broken(field.name(), column, unit) {
                 problems.push(format!("{shown}: {p}"));
             }
         }
@@ -144,7 +149,7 @@ fn missing_values_are_null_and_answers_are_bools() {
             .unwrap_or_else(|| panic!("no {stage}/{table}"))
     };
     // An arrested rupture has no rupture velocity: null, not NaN.
-    let arrested = find("barrier-120", "summary");
+    let arrested = find("barrier[scale=beta,factor=1.2]", "summary");
     let vr = arrested.column_by_name("rupture_velocity_m_per_s").unwrap();
     assert!(vr.is_null(0));
     let answer = arrested.column_by_name("arrested").unwrap();

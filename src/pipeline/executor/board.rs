@@ -55,6 +55,7 @@ impl Board {
                 stage: stage.to_string(),
                 status,
                 seconds: 0.0,
+                steps_per_second: None,
                 key_figure: String::new(),
                 key: key.to_string(),
             },

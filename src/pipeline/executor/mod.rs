@@ -24,7 +24,7 @@ use serde_json::{Value, json};
 use super::dag::Dag;
 use super::dirty::{DirtyReason, dirty_reason};
 use super::fingerprint::{KeyRecord, code_of, derive_seed};
-use super::spec::Pipeline;
+use super::spec::{Pipeline, Stage};
 use super::store::Store;
 use board::Board;
 
@@ -76,6 +76,8 @@ pub struct StageReport {
     pub status: Status,
     /// Wall seconds it took.
     pub seconds: f64,
+    /// Time steps per wall second, for a stage that ran now and integrates a model.
+    pub steps_per_second: Option<f64>,
     /// Its key figure.
     pub key_figure: String,
     /// Its key.
@@ -186,6 +188,7 @@ pub fn run(
                             stage: stage.name.clone(),
                             status,
                             seconds,
+                            steps_per_second: made.steps_per_second,
                             key_figure: figure,
                             key: key.clone(),
                         },
@@ -289,7 +292,7 @@ fn plan_stage(
         seed: stage
             .kind
             .uses_seed
-            .then(|| derive_seed(pipeline.seed, &stage.name)),
+            .then(|| derive_seed(pipeline.seed, stage.seed_name())),
         code: code_of(stage.kind.name).to_string(),
     };
     let key = key_record.key();
@@ -306,7 +309,19 @@ fn plan_stage(
             &stage.spelling,
             &pipeline.file,
         ),
-        None => DirtyReason::New,
+        None => match nearest_in_matrix(last, stage) {
+            Some((nearest, old)) => DirtyReason::NewInMatrix {
+                change: Box::new(dirty_reason(
+                    old.get("record").unwrap_or(&Value::Null),
+                    &key_record.to_json(),
+                    &stage.needs,
+                    &stage.spelling,
+                    &pipeline.file,
+                )),
+                nearest,
+            },
+            None => DirtyReason::New,
+        },
     };
     if store.has(&key) && !forced {
         board.uses(&key);
@@ -375,6 +390,44 @@ fn run_plans(
             .map(|h| h.join().expect("a stage thread panicked"))
             .collect()
     })
+}
+
+/// For a new expansion of a matrix: the expansion of the same matrix in the last run's record
+/// that differs from it in the fewest matrix values, the nearest numbers among those (then the
+/// first in name order).
+fn nearest_in_matrix<'a>(
+    last: &'a serde_json::Map<String, Value>,
+    stage: &Stage,
+) -> Option<(String, &'a Value)> {
+    let point = stage.matrix.as_ref()?;
+    let prefix = format!("{}[", point.base);
+    last.iter()
+        .filter(|(name, _)| name.starts_with(&prefix))
+        .filter_map(|(name, record)| {
+            let values = crate::stages::collect::matrix_values(name);
+            (values.len() == point.values.len()).then(|| {
+                let differing: Vec<_> = values
+                    .iter()
+                    .zip(&point.values)
+                    .filter(|(a, b)| a != b)
+                    .collect();
+                // among as many differences, the nearest numbers
+                let distance: f64 = differing
+                    .iter()
+                    .filter_map(|(a, b)| {
+                        Some((a.1.parse::<f64>().ok()? - b.1.parse::<f64>().ok()?).abs())
+                    })
+                    .sum();
+                (differing.len(), distance, name, record)
+            })
+        })
+        .min_by(|a, b| {
+            (a.0, a.1)
+                .partial_cmp(&(b.0, b.1))
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then_with(|| a.2.cmp(b.2))
+        })
+        .map(|(_, _, name, record)| (name.clone(), record))
 }
 
 /// Which stages to consider: all, or the `only` ones and everything they need.

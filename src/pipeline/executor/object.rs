@@ -69,6 +69,8 @@ pub struct Made {
     pub figure: String,
     /// Wall seconds it took.
     pub seconds: f64,
+    /// Time steps per wall second, for a stage that integrates a model.
+    pub steps_per_second: Option<f64>,
     /// Whether another run made it (this one waited for its lock, then found it).
     pub by_another_run: bool,
 }
@@ -98,6 +100,7 @@ pub fn make_object(
             done: done_object,
             figure,
             seconds: 0.0,
+            steps_per_second: None,
             by_another_run: true,
         });
     }
@@ -115,6 +118,7 @@ pub fn make_object(
     let started = SystemTime::now();
     let clock = Instant::now();
     let cpu_before = cpu_seconds();
+    reset_peak_memory();
     let input = StageInput {
         params: &*stage.params,
         seed: job.key_record.seed.unwrap_or(0),
@@ -145,6 +149,11 @@ pub fn make_object(
         started,
         wall: clock.elapsed().as_secs_f64(),
         cpu: cpu_seconds().zip(cpu_before).map(|(a, b)| a - b),
+        peak_memory: peak_memory(),
+        steps: match output.figures.get("steps").map(|f| &f.value) {
+            Some(crate::tables::summary::Value::Count(n)) => Some(*n as u64),
+            _ => None,
+        },
     };
     let key_figure = output.figures.key_line();
     let result = write_object(&temp, job, &output, &timing).and_then(|outputs| {
@@ -156,6 +165,7 @@ pub fn make_object(
             done,
             figure: key_figure,
             seconds: timing.wall,
+            steps_per_second: timing.steps_per_second(),
             by_another_run: false,
         }),
         Err(e) => {
@@ -165,11 +175,25 @@ pub fn make_object(
     }
 }
 
-/// When a stage ran and what it took.
+/// When a stage ran and what it took. Only the manifest and the run table hold these: they
+/// differ from run to run, the tables never do.
 struct Timing {
     started: SystemTime,
     wall: f64,
     cpu: Option<f64>,
+    /// The process's peak resident memory while the stage ran, bytes (shared with any stage
+    /// that ran beside it: `--jobs 1` gives a stage's own).
+    peak_memory: Option<u64>,
+    /// Time steps it took (its `steps` figure).
+    steps: Option<u64>,
+}
+
+impl Timing {
+    fn steps_per_second(&self) -> Option<f64> {
+        self.steps
+            .filter(|&n| n > 0 && self.wall > 0.0)
+            .map(|n| n as f64 / self.wall)
+    }
 }
 
 fn unix_seconds(t: SystemTime) -> f64 {
@@ -249,6 +273,9 @@ fn write_object(
         "ended_unix_s": unix_seconds(SystemTime::now()),
         "wall_seconds": timing.wall,
         "cpu_seconds": timing.cpu,
+        "peak_memory_bytes": timing.peak_memory,
+        "steps": timing.steps,
+        "steps_per_second": timing.steps_per_second(),
         "threads": job.threads,
         "rows": rows,
         "files_sha256": files,
@@ -301,6 +328,20 @@ pub fn load_tables(dir: &Path) -> io::Result<Vec<Table>> {
             ))
         })
         .collect()
+}
+
+/// Resets the process's peak resident memory (Linux: `/proc/self/clear_refs`), where the
+/// platform lets it.
+fn reset_peak_memory() {
+    let _ = fs::write("/proc/self/clear_refs", "5");
+}
+
+/// The process's peak resident memory since the last reset, bytes, where the platform tells.
+fn peak_memory() -> Option<u64> {
+    let status = fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 /// CPU seconds of this process (user + system), where the platform tells.

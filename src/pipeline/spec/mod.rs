@@ -31,6 +31,7 @@
 //! it, at its line and column (`spelling.rs`).
 
 mod materials;
+pub mod matrix;
 mod text;
 
 use std::sync::Arc;
@@ -38,6 +39,7 @@ use std::sync::Arc;
 use serde_yaml::Value;
 
 use self::materials::parse_materials;
+use self::matrix::{Expansion, MatrixPoint};
 use self::text::{
     check_node_budget, check_size_and_nesting, is_identifier, key_text, unknown_field,
     with_suggestion,
@@ -86,6 +88,30 @@ pub struct Stage {
     pub spelling: Spelling,
     /// Where its name stands in the file (line, column).
     pub position: (usize, usize),
+    /// Its place in a matrix, when it is an expansion of one (`spec/matrix.rs`).
+    pub matrix: Option<MatrixPoint>,
+}
+
+impl Pipeline {
+    /// The stages a name given on the command line stands for: the stage of that name, else
+    /// every expansion of the matrix of that name, in file order (empty: neither).
+    pub fn named(&self, name: &str) -> Vec<&Stage> {
+        match self.stages.iter().find(|s| s.name == name) {
+            Some(s) => vec![s],
+            None => self
+                .stages
+                .iter()
+                .filter(|s| s.matrix.as_ref().is_some_and(|m| m.base == name))
+                .collect(),
+        }
+    }
+}
+
+impl Stage {
+    /// The name its seed derives from: its own, or its matrix's (`spec/matrix.rs`).
+    pub fn seed_name(&self) -> &str {
+        self.matrix.as_ref().map_or(&self.name, |m| &m.seed_name)
+    }
 }
 
 const TOP_LEVEL: [&str; 5] = ["pipeline", "seed", "defaults", "materials", "stages"];
@@ -146,15 +172,51 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
     };
     let mut stages = Vec::new();
     for (key, body) in stage_map {
-        stages.push(parse_stage(
-            file,
-            &index,
-            &key_text(key),
-            body,
-            materials,
-            &resolver,
-        )?);
+        let name = key_text(key);
+        let matrix = match body {
+            Value::Mapping(m) => m.get("matrix"),
+            _ => None,
+        };
+        let Some(matrix) = matrix else {
+            stages.push(parse_stage(
+                file,
+                &index,
+                &name,
+                &name,
+                body,
+                materials,
+                &resolver,
+                &[],
+            )?);
+            continue;
+        };
+        let Value::Mapping(m) = body else {
+            unreachable!("a matrix is found in a mapping")
+        };
+        let err = |path: &[&str], message: String| {
+            let full: Vec<&str> = ["stages", name.as_str()]
+                .iter()
+                .chain(path)
+                .copied()
+                .collect();
+            let field = path.get(1).copied().unwrap_or("matrix");
+            InputError::at(file, key_position(&index, &full).unwrap_or((0, 0)), message)
+                .in_stage(&name)
+                .on_field(&format!("matrix.{field}"))
+        };
+        if !is_identifier(&name) {
+            return Err(err(
+                &[],
+                "a stage name must be letters, digits, '-' or '_'".into(),
+            ));
+        }
+        for e in matrix::expand(&name, m, matrix, materials, &err)? {
+            stages.push(parse_expansion(
+                file, &index, &name, e, materials, &resolver,
+            )?);
+        }
     }
+    expand_needs(&mut stages);
     Ok(Pipeline {
         name,
         name_position: at(&["pipeline"]),
@@ -289,23 +351,84 @@ fn kind_and_needs(
     Ok((kind, needs))
 }
 
+/// One expansion of a matrix, parsed as a stage of its own.
+fn parse_expansion(
+    file: &str,
+    text: &KeyIndex,
+    base: &str,
+    e: Expansion,
+    materials: Option<&serde_yaml::Mapping>,
+    resolver: &Resolver,
+) -> Result<Stage, InputError> {
+    let swept: Vec<(String, (usize, usize))> = e
+        .set
+        .iter()
+        .map(|(path, at)| {
+            let full: Vec<&str> = ["stages", base]
+                .into_iter()
+                .chain(at.iter().map(String::as_str))
+                .collect();
+            (path.clone(), key_position(text, &full).unwrap_or((0, 0)))
+        })
+        .collect();
+    let body = Value::Mapping(e.body);
+    let mut stage = parse_stage(
+        file, text, &e.name, base, &body, materials, resolver, &swept,
+    )?;
+    stage.matrix = Some(e.point);
+    Ok(stage)
+}
+
+/// A `needs` entry that names a matrix names all its expansions, in order.
+fn expand_needs(stages: &mut [Stage]) {
+    let names: std::collections::HashSet<String> = stages.iter().map(|s| s.name.clone()).collect();
+    let mut by_base: std::collections::HashMap<String, Vec<String>> = Default::default();
+    for s in stages.iter() {
+        if let Some(m) = &s.matrix {
+            by_base
+                .entry(m.base.clone())
+                .or_default()
+                .push(s.name.clone());
+        }
+    }
+    for s in stages.iter_mut() {
+        s.needs = std::mem::take(&mut s.needs)
+            .into_iter()
+            .flat_map(|n| match by_base.get(&n) {
+                Some(all) if !names.contains(&n) => all.clone(),
+                _ => vec![n],
+            })
+            .collect();
+        if s.kind.names_upstream
+            && let serde_json::Value::Object(m) = &mut s.canonical
+        {
+            m.insert("needs".into(), serde_json::json!(s.needs));
+        }
+    }
+}
+
+/// Parses stage `stage_name`, written in the file as `base` (an expansion of matrix `base`,
+/// whose `swept` fields stand at the matrix's keys), or as itself.
+#[allow(clippy::too_many_arguments)]
 fn parse_stage(
     file: &str,
     text: &KeyIndex,
     stage_name: &str,
+    base: &str,
     body: &Value,
     materials: Option<&serde_yaml::Mapping>,
     resolver: &Resolver,
+    swept: &[(String, (usize, usize))],
 ) -> Result<Stage, InputError> {
-    let position = key_position(text, &["stages", stage_name]).unwrap_or((0, 0));
+    let position = key_position(text, &["stages", base]).unwrap_or((0, 0));
     let err = |path: &[&str], message: String, field: &str| {
-        let mut full = vec!["stages", stage_name];
+        let mut full = vec!["stages", base];
         full.extend_from_slice(path);
         InputError::at(file, key_position(text, &full).unwrap_or((0, 0)), message)
             .in_stage(stage_name)
             .on_field(field)
     };
-    if !is_identifier(stage_name) {
+    if !is_identifier(base) {
         return Err(err(
             &[],
             "a stage name must be letters, digits, '-' or '_'".into(),
@@ -323,7 +446,10 @@ fn parse_stage(
     let mut params = body.clone();
     params.remove("kind");
     params.remove("needs");
-    let spelling = Spelling::of_stage(text, stage_name, &params, materials, kind.dynamic);
+    let mut spelling = Spelling::of_stage(text, base, &params, materials, kind.dynamic);
+    for (path, at) in swept {
+        spelling.swept(path, *at);
+    }
     let typed = (kind.parse)(Value::Mapping(params), resolver).map_err(|e| {
         let mut fields = kind.all_fields();
         fields.extend(["kind", "needs"]);
@@ -349,5 +475,6 @@ fn parse_stage(
         params: Arc::from(typed),
         spelling,
         position,
+        matrix: None,
     })
 }

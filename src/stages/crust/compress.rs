@@ -60,6 +60,7 @@ pub const KIND: StageKind = StageKind {
     name: "compress",
     version: 1,
     uses_seed: false,
+    names_upstream: false,
     reads: &["elements", "divisions"],
     writes: crate::stages::shared::scene::state_tables_and!("forces", "rest_decay", "summary"),
     fields: &[

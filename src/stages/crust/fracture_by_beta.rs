@@ -65,6 +65,7 @@ pub const KIND: StageKind = StageKind {
     name: "fracture-by-beta",
     version: 1,
     uses_seed: false,
+    names_upstream: false,
     reads: crate::stages::shared::scene::MODEL_TABLES,
     writes: &["cracks", "forces", "histories", "summary"],
     fields: &["beta_rate", "duration", "base", "lines", "line_height"],

@@ -163,6 +163,7 @@ pub const KIND: StageKind = StageKind {
     name: "packing",
     version: 2,
     uses_seed: true,
+    names_upstream: false,
     reads: &[],
     writes: &["elements", "divisions", "summary"],
     fields: &[

@@ -92,6 +92,7 @@ pub const KIND: StageKind = StageKind {
     name: "shear-box",
     version: 1,
     uses_seed: false,
+    names_upstream: false,
     reads: crate::stages::shared::scene::MODEL_TABLES,
     writes: &[
         "cracks",

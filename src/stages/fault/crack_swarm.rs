@@ -84,6 +84,7 @@ pub const KIND: StageKind = StageKind {
     name: "crack-swarm",
     version: 1,
     uses_seed: false,
+    names_upstream: false,
     reads: crate::stages::shared::scene::MODEL_TABLES,
     writes: &["cracks", "forces", "summary"],
     fields: &[

@@ -76,6 +76,7 @@ pub const KIND: StageKind = StageKind {
     name: "lattice",
     version: 1,
     uses_seed: false,
+    names_upstream: false,
     reads: &[],
     writes: &["elements", "divisions", "summary"],
     fields: &[

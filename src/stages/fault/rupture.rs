@@ -77,6 +77,7 @@ pub const KIND: StageKind = StageKind {
     name: "rupture",
     version: 1,
     uses_seed: true,
+    names_upstream: false,
     reads: crate::stages::shared::scene::MODEL_TABLES,
     writes: crate::stages::shared::scene::state_tables_and!(
         "cracks",

@@ -65,6 +65,7 @@ pub const KIND: StageKind = StageKind {
     name: "second-crack",
     version: 1,
     uses_seed: false,
+    names_upstream: false,
     reads: crate::stages::shared::scene::MODEL_TABLES,
     writes: &["trials", "cracks", "rest_decay", "summary"],
     fields: &[

@@ -5,7 +5,7 @@
 use super::wave_speed::{Supports, WaveSpeedParams};
 use crate::kernel::{Material, Motion};
 use crate::stages::StageError;
-use crate::stages::shared::scene::Scene;
+use crate::stages::shared::scene::{Scene, Tally};
 
 /// One of the four measurements.
 #[derive(Clone, Copy)]
@@ -170,6 +170,7 @@ pub(super) fn measure(
     case: Case,
     p: &WaveSpeedParams,
     steps: u64,
+    tally: &mut Tally,
 ) -> Result<Vec<Option<f64>>, StageError> {
     let mut reference = scene.clone();
     let mut driven = scene;
@@ -205,6 +206,8 @@ pub(super) fn measure(
             break;
         }
     }
+    tally.add(&driven);
+    tally.add(&reference);
     driven.check_guards()?;
     Ok(arrival)
 }

@@ -22,7 +22,7 @@ use crate::analysis::lattice_waves::{LatticeWaves, lattice_waves};
 use crate::analysis::rupture_front::{CrackPoint, LineFit, fit_line};
 use crate::stages::params::{ParamError, StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, dynamic_base};
-use crate::stages::shared::scene::{MODEL_TABLES, Scene};
+use crate::stages::shared::scene::{MODEL_TABLES, Scene, Tally};
 use crate::stages::{StageError, StageInput, StageKind, StageOutput};
 use crate::tables::summary::Figures;
 use crate::tables::waves::{Arrival, Measured, arrivals_table, wave_speeds_table};
@@ -137,6 +137,7 @@ pub const KIND: StageKind = StageKind {
     name: "wave-speed",
     version: 1,
     uses_seed: false,
+    names_upstream: false,
     reads: MODEL_TABLES,
     writes: &["wave_speeds", "arrivals", "summary"],
     fields: &[
@@ -208,10 +209,11 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let mut measured = Vec::new();
     let mut fits = Vec::new();
     let mut arrivals = Vec::new();
+    let mut tally = Tally::default();
     for (k, case) in CASES.iter().enumerate() {
         (input.progress)(k as u64, CASES.len() as u64);
         let copy = prepared(&scene, p, *case, layout.source)?;
-        let times = measure(copy, &layout, *case, p, steps)?;
+        let times = measure(copy, &layout, *case, p, steps, &mut tally)?;
         let points: Vec<CrackPoint> = layout
             .stations
             .iter()
@@ -243,6 +245,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         speed_figures(&mut f, m, fit.as_ref());
     }
     f.number("source_x_m", layout.source, "m", "x of the driven column");
+    scene.effect_figures_with(&mut f, tally);
     f.number(
         "prestrain",
         p.prestrain,

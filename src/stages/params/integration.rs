@@ -2,29 +2,57 @@
 //! energy ledger and the guard limits. One group, written in a stage or under the pipeline's
 //! `defaults:`, resolved (the stage's value, else the pipeline's, else the default) and
 //! checked in one place, [`Integration::resolve`].
+//!
+//! The time step is `dt` (s) or `dt_fraction`, a fraction of the stability bound of the model
+//! the stage loads (known once it is loaded: [`Integration::dt`] is then that fraction of the
+//! kernel's bound; plans estimate it from the model's stiffest pair, `stages/plan.rs`).
+//! `effects` switches off physics a user accepts to drop (`effects: {rotation: false}`), and
+//! `fidelity` names a preset of the three (`fidelity.rs`); a field given beside a preset wins.
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+use std::sync::OnceLock;
+
 use super::ParamError;
-use crate::kernel::{GuardLimits, Integrator, SceneConfig};
+use super::fidelity::Fidelity;
+use crate::kernel::{Effects, GuardLimits, Integrator, SceneConfig};
 use crate::words::suggestion;
 
 /// The fields of the group, as pipeline files write them.
-pub const FIELDS: [&str; 4] = ["dt", "integrator", "energy_ledger", "guards"];
+pub const FIELDS: [&str; 7] = [
+    "dt",
+    "dt_fraction",
+    "integrator",
+    "energy_ledger",
+    "effects",
+    "fidelity",
+    "guards",
+];
 
 /// The integration parameters of a dynamic stage.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Integration {
     /// Time step, s (default: the pipeline's `defaults.dt`; one of the two must be given).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dt: Option<f64>,
+    /// The time step as a fraction of the stability bound of the stage's model (instead of
+    /// `dt`; at one level, one of the two).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_fraction: Option<f64>,
     /// `verlet` or `paper` (default: the pipeline's, else `verlet`).
     #[serde(default)]
     pub integrator: Option<IntegratorName>,
     /// Keep the energy ledger and report its balance (default: the pipeline's, else true).
     #[serde(default)]
     pub energy_ledger: Option<bool>,
+    /// Physics switched off (`effects: {rotation: false}`); each switch left out keeps the
+    /// effect (the scene still leaves out what its constants make zero).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub effects: Option<EffectSwitches>,
+    /// A preset of dt fraction, integrator and effects (`draft`, `standard`, `reference`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fidelity: Option<Fidelity>,
     /// Limits of the runtime guards (default: the pipeline's, else the kernel's
     /// [`GuardLimits::default`]); each limit may be given alone. A limit never changes a result
     /// it lets through, so the thresholds stay out of the canonical form (the cache key); only
@@ -35,6 +63,52 @@ pub struct Integration {
         serialize_with = "keyed_guards"
     )]
     pub guards: Option<GuardParams>,
+    /// The time step `dt_fraction` gives on the loaded model, s (set by the scene).
+    #[serde(skip)]
+    pub resolved_dt: OnceLock<f64>,
+    /// The time step a plan estimates for `dt_fraction` (set by the plan).
+    #[serde(skip)]
+    pub planned_dt: OnceLock<f64>,
+}
+
+/// Effects a stage may switch off: `false` drops it, `true` (or left out) keeps it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct EffectSwitches {
+    /// The elements' rotation (2.3.1c).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<bool>,
+    /// Tangential element springs with the Coulomb cap (2.2.9-2.2.11).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<bool>,
+    /// Element dashpots c_en, c_es.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_dashpots: Option<bool>,
+    /// Pore dashpots c_pn, c_ps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pore_dashpots: Option<bool>,
+}
+
+impl EffectSwitches {
+    /// `self`, with what it leaves out taken from `base`.
+    pub fn or(self, base: EffectSwitches) -> EffectSwitches {
+        EffectSwitches {
+            rotation: self.rotation.or(base.rotation),
+            friction: self.friction.or(base.friction),
+            contact_dashpots: self.contact_dashpots.or(base.contact_dashpots),
+            pore_dashpots: self.pore_dashpots.or(base.pore_dashpots),
+        }
+    }
+
+    /// `effects` with the switched-off ones off.
+    pub fn apply(self, mut effects: Effects) -> Effects {
+        let keep = |s: Option<bool>| s != Some(false);
+        effects.rotation &= keep(self.rotation);
+        effects.friction &= keep(self.friction);
+        effects.contact_dashpots &= keep(self.contact_dashpots);
+        effects.pore_dashpots &= keep(self.pore_dashpots);
+        effects
+    }
 }
 
 /// Whether the guards have nothing that enters the cache key.
@@ -203,7 +277,21 @@ impl Integration {
     /// the group) and checks the result. `Err` names the field; a `dt` given nowhere is an
     /// error.
     pub fn resolve(&mut self, defaults: &Integration) -> Result<(), ParamError> {
-        self.dt = self.dt.or(defaults.dt);
+        self.check()?;
+        let mut defaults = defaults.clone();
+        if [&*self, &defaults]
+            .iter()
+            .all(|l| l.dt.is_none() && l.dt_fraction.is_none() && l.fidelity.is_none())
+        {
+            // a time step given nowhere: the standard preset's
+            self.fidelity = Some(Fidelity::Standard);
+        }
+        self.take_preset();
+        defaults.take_preset();
+        if self.dt.is_none() && self.dt_fraction.is_none() {
+            self.dt = defaults.dt;
+            self.dt_fraction = defaults.dt_fraction;
+        }
         self.integrator = Some(
             self.integrator
                 .or(defaults.integrator)
@@ -214,18 +302,27 @@ impl Integration {
                 .or(defaults.energy_ledger)
                 .unwrap_or(true),
         );
+        self.effects = match (self.effects, defaults.effects) {
+            (Some(e), Some(d)) => Some(e.or(d)),
+            (e, d) => e.or(d),
+        };
+        self.fidelity = self.fidelity.or(defaults.fidelity);
         self.guards = match (self.guards, defaults.guards) {
             (Some(g), Some(d)) => Some(g.or(d)),
             (g, d) => g.or(d),
         };
-        self.check()?;
-        if self.dt.is_none() {
-            return Err(ParamError::new(
-                "dt",
-                "no time step: give the stage a dt or the pipeline a defaults.dt",
-            ));
-        }
         Ok(())
+    }
+
+    /// Fills what this level leaves out from its `fidelity` preset.
+    fn take_preset(&mut self) {
+        let Some(f) = self.fidelity else { return };
+        let preset = f.preset();
+        if self.dt.is_none() && self.dt_fraction.is_none() {
+            self.dt_fraction = Some(preset.dt_fraction);
+        }
+        self.integrator = self.integrator.or(Some(preset.integrator));
+        self.effects = Some(self.effects.unwrap_or_default().or(preset.effects));
     }
 
     /// Checks the values given (the pipeline's `defaults` are checked with this too).
@@ -238,20 +335,66 @@ impl Integration {
                 format!("dt = {dt} must be finite and > 0"),
             ));
         }
+        if let Some(f) = self.dt_fraction
+            && !(f.is_finite() && f > 0.0 && f <= 1.0)
+        {
+            return Err(ParamError::new(
+                "dt_fraction",
+                format!("dt_fraction = {f} must be above 0 and at most 1 (of the stability bound)"),
+            ));
+        }
+        if self.dt.is_some() && self.dt_fraction.is_some() {
+            return Err(ParamError::new(
+                "dt_fraction",
+                "give dt or dt_fraction, not both",
+            ));
+        }
         if let Some(g) = &self.guards {
             g.check("guards")?;
         }
         Ok(())
     }
 
-    /// The time step, s (after [`Integration::resolve`]).
+    /// The time step, s: `dt`, or `dt_fraction` of the bound of the loaded model once the
+    /// scene has set it ([`Integration::set_bound`]), or of the plan's estimate before
+    /// ([`Integration::plan_bound`]); NaN before either.
     pub fn dt(&self) -> f64 {
-        self.dt.unwrap_or(f64::NAN)
+        self.dt
+            .or_else(|| self.resolved_dt.get().copied())
+            .or_else(|| self.planned_dt.get().copied())
+            .unwrap_or(f64::NAN)
+    }
+
+    /// The time step for planning, s: `dt`, else `dt_fraction` of `estimate`, an estimate of
+    /// the model's bound (kept: [`Integration::dt`] gives it until the scene sets the real one).
+    pub fn plan_bound(&self, estimate: f64) -> f64 {
+        match (self.dt, self.dt_fraction) {
+            (Some(dt), _) => dt,
+            (None, Some(f)) => *self.planned_dt.get_or_init(|| f * estimate),
+            (None, None) => f64::NAN,
+        }
+    }
+
+    /// Sets the time step of a `dt_fraction` stage from the bound of its model, `bound` (s);
+    /// returns the time step. A stage given `dt` keeps it.
+    pub fn set_bound(&self, bound: f64) -> f64 {
+        match (self.dt, self.dt_fraction) {
+            (Some(dt), _) => dt,
+            (None, Some(f)) => *self.resolved_dt.get_or_init(|| f * bound),
+            (None, None) => f64::NAN,
+        }
+    }
+
+    /// The effects the stage allows: every one the kernel's default computes, but those its
+    /// `effects` switch off.
+    pub fn effects(&self) -> Effects {
+        self.effects.unwrap_or_default().apply(Effects::default())
     }
 
     /// The kernel's configuration (the neighbour skin is set by the scene).
     pub fn scene_config(&self) -> SceneConfig {
         let mut config = SceneConfig::new(self.dt(), 0.0);
+        config.effects = self.effects();
         config.integrator = self
             .integrator
             .unwrap_or(IntegratorName::Verlet)
@@ -280,6 +423,7 @@ mod tests {
                 every: Some(100),
                 ..GuardParams::default()
             }),
+            ..Integration::default()
         };
         let mut stage = Integration {
             dt: Some(5e-5),
@@ -299,12 +443,36 @@ mod tests {
     }
 
     #[test]
-    fn no_dt_anywhere_and_bad_limits_are_refused_by_name() {
+    fn no_dt_anywhere_is_the_standard_preset_and_bad_values_are_refused_by_name() {
         let mut stage = Integration::default();
+        stage.resolve(&Integration::default()).unwrap();
+        let standard = Fidelity::Standard.preset();
+        assert_eq!(stage.fidelity, Some(Fidelity::Standard));
+        assert_eq!(stage.dt_fraction, Some(standard.dt_fraction));
+        assert_eq!(stage.integrator, Some(standard.integrator));
+        // a preset fills what its level leaves out; a field beside it wins
+        let mut stage = Integration {
+            fidelity: Some(Fidelity::Reference),
+            integrator: Some(IntegratorName::Paper),
+            ..Integration::default()
+        };
+        let defaults = Integration {
+            dt: Some(1e-4),
+            ..Integration::default()
+        };
+        stage.resolve(&defaults).unwrap();
+        assert_eq!(stage.dt, None, "the stage's preset wins over defaults.dt");
         assert_eq!(
-            stage.resolve(&Integration::default()).unwrap_err().path,
-            "dt"
+            stage.dt_fraction,
+            Some(Fidelity::Reference.preset().dt_fraction)
         );
+        assert_eq!(stage.integrator, Some(IntegratorName::Paper));
+        let mut both = Integration {
+            dt: Some(1e-4),
+            dt_fraction: Some(0.2),
+            ..Integration::default()
+        };
+        assert_eq!(both.resolve(&defaults).unwrap_err().path, "dt_fraction");
         let mut stage = Integration {
             dt: Some(1e-4),
             guards: Some(GuardParams {

@@ -8,6 +8,7 @@
 //! (`incite.count`, `material.critical_strain`); the pipeline turns that into the user's
 //! spelling and position (`beta` at its line and column).
 
+pub mod fidelity;
 pub mod integration;
 pub mod material;
 

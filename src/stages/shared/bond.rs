@@ -44,6 +44,7 @@ pub const KIND: StageKind = StageKind {
     name: "bond",
     version: 2,
     uses_seed: false,
+    names_upstream: false,
     reads: &["elements", "divisions"],
     writes: &["elements", "divisions", "pore_springs", "summary"],
     fields: &["alpha", "between_supports"],

@@ -17,7 +17,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::demand::{Demand, fracture_demand};
-use super::scene::Scene;
+use super::scene::{Scene, Tally};
 use crate::kernel::{BreakEvent, Material};
 use crate::stages::params::{Integration, StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, dynamic_base};
@@ -120,6 +120,7 @@ pub const KIND: StageKind = StageKind {
     name: "critical",
     version: 1,
     uses_seed: false,
+    names_upstream: false,
     reads: super::scene::MODEL_TABLES,
     writes: super::scene::state_tables_and!("cracks", "summary"),
     fields: &[
@@ -154,8 +155,23 @@ fn ramp(
     p: &CriticalParams,
     lowered: Lowered,
     offset: u64,
+    tally: &mut Tally,
 ) -> Result<(f64, Vec<BreakEvent>, f64), StageError> {
     let mut scene = Scene::load(input, integration, "critical")?;
+    let result = ramp_scene(&mut scene, input, integration, p, lowered, offset);
+    tally.add(&scene);
+    result
+}
+
+/// [`ramp`] on its scene.
+fn ramp_scene(
+    scene: &mut Scene,
+    input: &StageInput,
+    integration: &Integration,
+    p: &CriticalParams,
+    lowered: Lowered,
+    offset: u64,
+) -> Result<(f64, Vec<BreakEvent>, f64), StageError> {
     let division = p.division as usize;
     let base =
         *scene.sim.materials().get(division).ok_or_else(|| {
@@ -226,18 +242,20 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let mut scene = Scene::load(input, integration, "critical")?;
     let demand = fracture_demand(&scene.sim);
     let steps = (p.ramp_time / integration.dt()).ceil() as u64;
-    let lowered = |which: Parameter, offset| -> Result<(f64, Vec<BreakEvent>, f64), StageError> {
-        if p.apply.contains(&which) && p.method != Method::Static {
-            let l = if which == Parameter::Beta {
-                Lowered::Beta
+    let mut tally = Tally::default();
+    let mut lowered =
+        |which: Parameter, offset| -> Result<(f64, Vec<BreakEvent>, f64), StageError> {
+            if p.apply.contains(&which) && p.method != Method::Static {
+                let l = if which == Parameter::Beta {
+                    Lowered::Beta
+                } else {
+                    Lowered::Cohesion
+                };
+                ramp(input, integration, p, l, offset, &mut tally)
             } else {
-                Lowered::Cohesion
-            };
-            ramp(input, integration, p, l, offset)
-        } else {
-            Ok((f64::NAN, Vec::new(), 0.0))
-        }
-    };
+                Ok((f64::NAN, Vec::new(), 0.0))
+            }
+        };
     let (beta_cr, beta_first, beta_balance) = lowered(Parameter::Beta, 0)?;
     let (cohesion_cr, cohesion_first, cohesion_balance) = lowered(Parameter::Cohesion, steps)?;
     let division = p.division as usize;
@@ -270,6 +288,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         cohesion_first: cohesion_first.first().copied(),
     };
     critical_figures(&mut f, p, &found, &demand, &m);
+    scene.effect_figures_with(&mut f, tally);
     let mut events = beta_first;
     events.extend(cohesion_first);
     let mut tables = scene.tables();

@@ -135,6 +135,7 @@ const fn drive_kind(name: &'static str, run: crate::stages::RunFn) -> StageKind 
         name,
         version: 1,
         uses_seed: false,
+        names_upstream: false,
         reads: super::scene::MODEL_TABLES,
         writes: WRITES,
         fields: FIELDS,

@@ -3,7 +3,10 @@
 //! (`kernel/guards.rs`), with its last good state for the diagnostic folder; and the energy
 //! ledger every stage keeps and reports with its numerical figures.
 
-use crate::kernel::{BreakCause, BreakEvent, Guard, GuardLimits, GuardTrip, Simulation, Snapshot};
+use crate::kernel::{
+    BreakCause, BreakEvent, Effects, Guard, GuardLimits, GuardTrip, SceneConfig, Simulation,
+    Snapshot,
+};
 use crate::stages::params::Integration;
 use crate::stages::{StageError, StageInput};
 use crate::tables::Table;
@@ -50,6 +53,10 @@ pub struct Scene {
     worst_balance: f64,
     /// Whether the stage keeps the energy ledger.
     ledger: bool,
+    /// The step the stage started from.
+    first_step: u64,
+    /// The stability bound of the model as loaded, s.
+    bound_at_load: f64,
 }
 
 impl Scene {
@@ -119,24 +126,44 @@ impl Scene {
             )));
         }
         config.skin = 0.1 * smallest;
-        let sim = if fresh {
-            Simulation::new(
-                snapshot.elements,
-                snapshot.pore_springs,
-                snapshot.materials,
-                config,
-            )
-        } else {
-            Simulation::resume(snapshot, config)
+        let make = |config: SceneConfig| {
+            let snapshot = snapshot.clone();
+            if fresh {
+                Simulation::new(
+                    snapshot.elements,
+                    snapshot.pore_springs,
+                    snapshot.materials,
+                    config,
+                )
+            } else {
+                Simulation::resume(snapshot, config)
+            }
+            .map_err(|e| StageError::new(format!("{stage}: {e}")))
+        };
+        if integration.dt.is_none() {
+            // dt_fraction: the bound of this model, then the model with that fraction of it
+            let probe = make(SceneConfig {
+                dt: 1.0,
+                allow_unstable_dt: true,
+                ..config
+            })?;
+            config.dt = integration.set_bound(probe.stability().dt_max);
+            if !(config.dt.is_finite() && config.dt > 0.0) {
+                return Err(StageError::new(format!(
+                    "{stage}: the model has no finite stability bound (nothing is connected), so dt_fraction gives no time step; give dt"
+                )));
+            }
         }
-        .map_err(|e| StageError::new(format!("{stage}: {e}")))?;
+        let sim = make(config)?;
         let mut scene = Scene {
-            sim,
             groups,
             stage,
             guard: Guard::new(integration.guard_limits()),
             worst_balance: 0.0,
             ledger: config.energy_ledger,
+            first_step: sim.step,
+            bound_at_load: sim.stability().dt_max,
+            sim,
         };
         if let Err(trip) = scene.guard.check(&scene.sim) {
             return Err(StageError::new(format!(
@@ -153,7 +180,7 @@ impl Scene {
         canonical: &serde_json::Value,
         upstream: Vec<(&str, &[Table])>,
     ) -> Result<(crate::kernel::timestep::StabilityBound, f64), StageError> {
-        let fields = ["dt", "integrator", "energy_ledger", "guards"];
+        let fields = crate::stages::params::integration::FIELDS;
         let picked: serde_json::Map<String, serde_json::Value> = fields
             .iter()
             .filter_map(|f| Some((f.to_string(), canonical.get(*f)?.clone())))
@@ -324,6 +351,7 @@ impl Scene {
                 "the largest |relative balance error| at any guard check of the stage",
             );
         }
+        self.effect_figures(f);
         f.count(
             "guard_checks",
             self.guard.checks() as usize,
@@ -334,6 +362,95 @@ impl Scene {
             self.guard.outside().len(),
             "elements farther from the model than its own size at the last check",
         );
+    }
+}
+
+/// The steps and effects of the scenes a stage ran besides its own (the ramps of `critical`,
+/// the measurements of `wave-speed`).
+#[derive(Clone, Copy, Debug)]
+pub struct Tally {
+    /// Time steps taken.
+    pub steps: u64,
+    /// The effects some step computed.
+    pub ran: Effects,
+}
+
+impl Default for Tally {
+    fn default() -> Self {
+        Tally {
+            steps: 0,
+            ran: Effects::NONE,
+        }
+    }
+}
+
+impl Tally {
+    /// Adds what `scene` did.
+    pub fn add(&mut self, scene: &Scene) {
+        self.steps += scene.steps_taken();
+        self.ran = self.ran.or(scene.sim.effects_ran());
+    }
+}
+
+impl Scene {
+    /// Time steps taken since the stage loaded it.
+    pub fn steps_taken(&self) -> u64 {
+        self.sim.step - self.first_step
+    }
+
+    /// The time step and the effects the stage ran with: `steps`, `dt_s`, `integrator`,
+    /// `dt_bound_s`, `dt_fraction`, and a yes/no `effect_<name>` for each effect (yes: some step computed
+    /// it; the scene leaves out a term its constants make zero, `kernel/effects.rs`) and for
+    /// the energy ledger.
+    fn effect_figures(&self, f: &mut Figures) {
+        let mut own = Tally::default();
+        own.add(self);
+        self.effect_figures_with(f, own);
+    }
+
+    /// [`Scene::effect_figures`] for a stage whose steps ran in other scenes, `tally`.
+    pub fn effect_figures_with(&self, f: &mut Figures, tally: Tally) {
+        let dt = self.sim.config().dt;
+        f.count("steps", tally.steps as usize, "time steps the stage took");
+        f.number("dt_s", dt, "s", "the time step");
+        let integrator = match self.sim.config().integrator {
+            crate::kernel::Integrator::Verlet => "verlet",
+            crate::kernel::Integrator::Paper => "paper",
+        };
+        f.text("integrator", integrator, "the integrator (verlet or paper)");
+        f.number(
+            "dt_bound_s",
+            self.bound_at_load,
+            "s",
+            "the stability bound of the model as the stage loaded it (kernel/timestep.rs)",
+        );
+        f.number(
+            "dt_fraction",
+            dt / self.bound_at_load,
+            "1",
+            "the time step over that bound",
+        );
+        for (name, on) in tally.ran.named() {
+            f.yes_no(&format!("effect_{name}"), on, effect_meaning(name));
+        }
+        f.yes_no(
+            "effect_energy_ledger",
+            self.ledger,
+            "whether the energy ledger was kept",
+        );
+    }
+}
+
+/// What `effect_<name>` says.
+fn effect_meaning(name: &str) -> &'static str {
+    match name {
+        "rotation" => "whether some step integrated the elements' rotation",
+        "friction" => "whether some step computed tangential springs with the Coulomb cap",
+        "contact_dashpots" => "whether some step computed the element dashpots c_en, c_es",
+        "pore_springs" => "whether some step computed pore springs",
+        "pore_dashpots" => "whether some step computed the pore dashpots c_pn, c_ps",
+        "gravity" => "whether some step applied gravity",
+        _ => "whether some step applied global damping (bringing the model to rest)",
     }
 }
 
