@@ -304,9 +304,11 @@ pub fn dynamic_base<'a>(
     let limit = 2.0 / omega;
     // A dt_fraction stage plans with a twentieth of the pair limit as the model's bound. The
     // kernel's bound sees every contact, the shear springs with the elements' rotation and the
-    // dashpots: on the paper's fault lattice it is 0.080 of the pair limit (2.61e-4 s against
-    // 3.28e-3 s, at radius 2.5 m and at 1.25 m alike), so a twentieth over-estimates the steps
-    // there by 1.6x rather than under-estimating them.
+    // dashpots: on the paper's models it is 0.065 (the pre-sheared crust), 0.080 (the fault
+    // lattice, at radius 2.5 m and 1.25 m alike) and 0.12 (the compressed packing) of the pair
+    // limit, so a twentieth over- rather than under-estimates the steps; a model whose bound is
+    // lower still is refused when the stage loads it (`Integration::within_plan`), so a stage
+    // never takes more steps than its budget was checked for.
     let dt = integration.plan_bound(0.05 * limit);
     let verlet = integration
         .integrator

@@ -385,6 +385,24 @@ impl Integration {
         }
     }
 
+    /// Refuses a `dt_fraction` time step that the model's bound made smaller than the plan
+    /// assumed: the stage would take more steps than its budget was checked for (the plan's
+    /// estimate of the bound, `stages/plan.rs`, was too high for this model).
+    pub fn within_plan(&self) -> Result<(), String> {
+        let (Some(&planned), Some(&resolved)) = (self.planned_dt.get(), self.resolved_dt.get())
+        else {
+            return Ok(());
+        };
+        if resolved >= planned {
+            return Ok(());
+        }
+        Err(format!(
+            "dt_fraction {} of this model's bound is dt = {resolved:.4e} s, below the {planned:.4e} s its work was planned and budgeted for ({:.2}x the steps): give the stage a dt instead",
+            self.dt_fraction.unwrap_or(f64::NAN),
+            planned / resolved
+        ))
+    }
+
     /// The effects the stage allows: every one the kernel's default computes, but those its
     /// `effects` switch off.
     pub fn effects(&self) -> Effects {
@@ -483,6 +501,27 @@ mod tests {
         };
         let e = stage.resolve(&Integration::default()).unwrap_err();
         assert_eq!(e.path, "guards.runaway_factor");
+    }
+
+    #[test]
+    fn a_fraction_of_a_bound_below_the_planned_one_is_refused() {
+        let stage = Integration {
+            dt_fraction: Some(0.5),
+            ..Integration::default()
+        };
+        assert_eq!(stage.plan_bound(1e-4), 5e-5);
+        assert_eq!(stage.dt(), 5e-5, "the plan's step until the scene sets one");
+        assert_eq!(stage.set_bound(2e-4), 1e-4);
+        assert_eq!(stage.dt(), 1e-4);
+        assert!(stage.within_plan().is_ok(), "fewer steps than planned");
+        let tight = Integration {
+            dt_fraction: Some(0.5),
+            ..Integration::default()
+        };
+        tight.plan_bound(1e-4);
+        tight.set_bound(5e-5);
+        let e = tight.within_plan().unwrap_err();
+        assert!(e.contains("2.00x the steps"), "{e}");
     }
 
     #[test]

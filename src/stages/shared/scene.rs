@@ -148,6 +148,9 @@ impl Scene {
                 ..config
             })?;
             config.dt = integration.set_bound(probe.stability().dt_max);
+            integration
+                .within_plan()
+                .map_err(|e| StageError::new(format!("{stage}: {e}")))?;
             if !(config.dt.is_finite() && config.dt > 0.0) {
                 return Err(StageError::new(format!(
                     "{stage}: the model has no finite stability bound (nothing is connected), so dt_fraction gives no time step; give dt"
