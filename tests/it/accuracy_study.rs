@@ -2,7 +2,7 @@
 //! rupture's Vr against the time step with the verlet integrator; the accuracy study of a
 //! two-point sweep (its table, Markdown and plot); the P speed kept by the resolution rule.
 
-use crate::support::{Project, short_fault};
+use crate::support::{Project, short_fault, stage_dir};
 use edem_pipe::tables::summary::number;
 use edem_pipe::tables::{Columns, Table, read_parquet};
 
@@ -43,7 +43,7 @@ fn summary(stage: &str) -> Table {
     let path = short()
         .dir
         .join("results/short")
-        .join(stage)
+        .join(stage_dir(stage))
         .join("summary.parquet");
     Table::new("summary", read_parquet(&path).unwrap())
 }

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use crate::support::{PAPER, Project, Run, from_paper, paper, paper_cache};
+use crate::support::{PAPER, Project, Run, from_paper, paper, paper_cache, stage_dir};
 use edem_pipe::pipeline::golden::check::golden_files;
 use edem_pipe::pipeline::golden::file::Value;
 
@@ -101,9 +101,10 @@ fn deterministic_stage_hashes_are_the_same_on_one_thread() {
     let mut checked = 0;
     for (_, file) in golden_files(&golden_dir(), "paper").unwrap() {
         for f in file.figures.iter().filter(|f| f.figure == "outputs_sha256") {
-            let manifest = p
-                .dir
-                .join(format!("results/paper/{}/manifest.json", f.stage));
+            let manifest = p.dir.join(format!(
+                "results/paper/{}/manifest.json",
+                stage_dir(&f.stage)
+            ));
             let m: serde_json::Value =
                 serde_json::from_str(&std::fs::read_to_string(manifest).unwrap()).unwrap();
             assert_eq!(

@@ -4,12 +4,14 @@
 //! Exact figures are pinned by the golden files; these are the qualitative results and the
 //! pipeline's behaviour around them.
 
-use crate::support::{PAPER, Project, from_paper, paper};
+use crate::support::{PAPER, Project, from_paper, paper, stage_dir};
 use edem_pipe::tables::summary::{number, text};
 use edem_pipe::tables::{Table, read_parquet};
 
 fn table(p: &Project, stage: &str, name: &str) -> Table {
-    let path = p.dir.join(format!("results/paper/{stage}/{name}.parquet"));
+    let path = p
+        .dir
+        .join(format!("results/paper/{}/{name}.parquet", stage_dir(stage)));
     let batch = read_parquet(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     Table::new(name, batch)
 }
@@ -245,7 +247,7 @@ fn a_rupture_gives_the_same_bytes_on_one_and_two_threads() {
     let manifest = |p: &Project| {
         let link = p
             .dir
-            .join("results/paper/barrier-random[scale=strain]/manifest.json");
+            .join("results/paper/barrier-random/scale=strain/manifest.json");
         let m: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(link).unwrap()).unwrap();
         m["outputs_sha256"].as_str().unwrap().to_string()

@@ -193,9 +193,10 @@ pub fn paper() -> &'static Project {
 
 /// The summary table of stage `stage` of the shared paper run.
 pub fn paper_summary(stage: &str) -> edem_pipe::tables::Table {
-    let path = paper()
-        .dir
-        .join(format!("results/paper/{stage}/summary.parquet"));
+    let path = paper().dir.join(format!(
+        "results/paper/{}/summary.parquet",
+        stage_dir(stage)
+    ));
     let batch = edem_pipe::tables::read_parquet(&path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     edem_pipe::tables::Table::new("summary", batch)
@@ -254,4 +255,16 @@ stages:
   critical: {{kind: critical, needs: shear, apply: [beta], cohesion_otherwise: 5.0e9}}
 {stages}"
     )
+}
+
+/// A stage's folder under `results/<pipeline>/`: its name, or for a matrix's expansion
+/// `base[k=v,...]` the folders `base/k=v/...`.
+pub fn stage_dir(stage: &str) -> String {
+    match stage.split_once('[') {
+        Some((base, rest)) => {
+            let values = rest.trim_end_matches(']').replace(',', "/");
+            format!("{base}/{values}")
+        }
+        None => stage.to_string(),
+    }
 }

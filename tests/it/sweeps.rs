@@ -98,6 +98,13 @@ fn each_expansion_is_its_own_object_and_the_shared_prefix_runs_once() {
     assert_eq!(got, expected, "{}", r.describe());
     // fault, bonds, four presses and two collects: eight objects, eight keys
     assert_eq!(p.objects().len(), 8);
+    // each expansion's folder, Hive-style, with no glob characters in its path
+    for (d, b) in [("-0.01", "1.2"), ("-0.02", "1.3")] {
+        let dir = p
+            .dir
+            .join(format!("results/sweep/press/displacement={d}/beta={b}"));
+        assert!(dir.join("manifest.json").is_file(), "{}", dir.display());
+    }
     // the collected table: a row per expansion in needs order, its values as typed columns
     let dir = p.dir.join("results/sweep/all");
     let t = Table::new(
@@ -179,6 +186,22 @@ fn an_edited_value_reruns_only_its_expansions_and_says_from_which() {
     for stage in ["fault", "bonds", EXPANSIONS[0], EXPANSIONS[1], "one"] {
         assert_eq!(r.status(stage), "cached", "{stage}: {}", r.describe());
     }
+    // results/ shows the matrix as it is now, a folder per value
+    let press = p.dir.join("results/sweep/press");
+    assert!(
+        press
+            .join("displacement=-0.03/beta=1.3/summary.parquet")
+            .is_file()
+    );
+    assert!(
+        press
+            .join("displacement=-0.01/beta=1.2/summary.parquet")
+            .is_file()
+    );
+    assert!(
+        !press.join("displacement=-0.02").exists(),
+        "the old value's links are gone"
+    );
     let line = r
         .stdout
         .lines()

@@ -2,7 +2,7 @@
 //! sentinel integers, no yes/no words where a bool belongs, a unit on every numeric column,
 //! the provenance on the Arrow schema, and a `stage` column on every event table.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int64Type, UInt32Type, UInt64Type};
@@ -11,7 +11,7 @@ use arrow_schema::DataType;
 use edem_pipe::tables::provenance::STATE_TABLES;
 use edem_pipe::tables::{UNIT_KEY, read_parquet};
 
-use crate::support::paper;
+use crate::support::{paper, stage_dir};
 
 const PROVENANCE: [&str; 10] = [
     "edem_pipe.format",
@@ -27,27 +27,32 @@ const PROVENANCE: [&str; 10] = [
 ];
 
 fn tables() -> Vec<(PathBuf, String, RecordBatch)> {
-    let root = paper().dir.join("results/paper");
-    let mut out = Vec::new();
-    let mut stages: Vec<_> = std::fs::read_dir(&root)
-        .unwrap()
-        .flatten()
-        .filter(|e| e.path().is_dir())
-        .collect();
-    stages.sort_by_key(|e| e.file_name());
-    for stage in stages {
-        let mut files: Vec<_> = std::fs::read_dir(stage.path()).unwrap().flatten().collect();
-        files.sort_by_key(|e| e.file_name());
-        for f in files {
-            let path = f.path();
-            if path.extension().is_some_and(|x| x == "parquet") {
-                let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-                let batch = read_parquet(&path).unwrap();
-                out.push((path, name, batch));
+    // every stage's folder, a matrix's expansions under `<matrix>/<key>=<value>/...`
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let mut entries: Vec<_> = std::fs::read_dir(dir).unwrap().flatten().collect();
+        entries.sort_by_key(|e| e.file_name());
+        for e in entries {
+            let path = e.path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|x| x == "parquet")
+                && dir.join("manifest.json").is_file()
+            {
+                out.push(path);
             }
         }
     }
-    out
+    let root = paper().dir.join("results/paper");
+    let mut files = Vec::new();
+    walk(&root, &mut files);
+    files
+        .into_iter()
+        .map(|path| {
+            let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+            let batch = read_parquet(&path).unwrap();
+            (path, name, batch)
+        })
+        .collect()
 }
 
 /// What a column breaks of the contract, if anything.
@@ -111,13 +116,13 @@ fn every_table_of_a_paper_run_keeps_the_contract_scripts_rely_on() {
                 problems.push(format!("{shown}: no '{key}' on the schema"));
             }
         }
-        let stage_dir = path
-            .parent()
-            .unwrap()
-            .file_name()
-            .unwrap()
-            .to_string_lossy();
-        if schema.metadata().get("edem_pipe.stage").map(String::as_str) != Some(&*stage_dir) {
+        let root = paper().dir.join("results/paper");
+        let folder = path.parent().unwrap().strip_prefix(&root).unwrap();
+        let named = schema
+            .metadata()
+            .get("edem_pipe.stage")
+            .map(|s| stage_dir(s));
+        if named.as_deref() != Some(&*folder.to_string_lossy()) {
             problems.push(format!("{shown}: the schema names another stage"));
         }
         let event = !STATE_TABLES.contains(&name.as_str());
@@ -144,7 +149,7 @@ fn missing_values_are_null_and_answers_are_bools() {
     let find = |stage: &str, table: &str| {
         tables
             .iter()
-            .find(|(p, n, _)| n == table && p.parent().unwrap().ends_with(stage))
+            .find(|(p, n, _)| n == table && p.parent().unwrap().ends_with(stage_dir(stage)))
             .map(|(_, _, b)| b.clone())
             .unwrap_or_else(|| panic!("no {stage}/{table}"))
     };

@@ -1,4 +1,5 @@
-//! `results/<pipeline>/<stage>`: a symbolic link to each stage's current object, replaced
+//! `results/<pipeline>/<stage>` (a matrix's expansion under `<matrix>/<key>=<value>/...`,
+//! `Stage::results_path`): a symbolic link to each stage's current object, replaced
 //! atomically, and `results/<pipeline>/<name>.md` to each Markdown document a stage wrote (a
 //! report's `summary.md`). The links are relative, so a project moved or copied with its
 //! cache keeps working; `results/<pipeline>/.pipeline` names the pipeline file that owns the
@@ -56,12 +57,23 @@ pub fn link_results(
             continue;
         }
         let target = fs::canonicalize(&d.dir)?;
-        let link = base.join(&p.stages[s].name);
+        let folder = p.stages[s].results_path();
+        let link = base.join(&folder);
+        // a matrix's folders, where an earlier run may have left a link of a stage of that name
+        let mut parent = base.clone();
+        for part in folder.parent().into_iter().flat_map(Path::components) {
+            parent.push(part);
+            if parent.is_symlink() {
+                fs::remove_file(&parent)?;
+            }
+        }
+        fs::create_dir_all(&parent)?;
         if link.is_dir() && !link.is_symlink() {
             fs::remove_dir_all(&link)?;
         }
-        let relative_target = relative(&base_real, &target);
+        let relative_target = relative(&fs::canonicalize(&parent)?, &target);
         link_atomically(&relative_target, &link)?;
+        let relative_target = relative(&base_real, &target);
         for entry in fs::read_dir(&target)? {
             let path = entry?.path();
             if path.extension().is_some_and(|e| e == "md")
@@ -71,7 +83,39 @@ pub fn link_results(
             }
         }
     }
-    Ok(())
+    prune(&base, p)
+}
+
+/// Removes the links of stages the pipeline no longer has (a renamed stage, a matrix value
+/// taken out of its list), and the folders they leave empty: what `results/` shows is the
+/// pipeline as it is. Only links to folders go; documents, the owner file and tables stay.
+fn prune(base: &Path, p: &Pipeline) -> io::Result<()> {
+    let current: std::collections::HashSet<PathBuf> =
+        p.stages.iter().map(|s| s.results_path()).collect();
+    fn walk(
+        dir: &Path,
+        rel: &Path,
+        current: &std::collections::HashSet<PathBuf>,
+    ) -> io::Result<bool> {
+        let mut empty = true;
+        for entry in fs::read_dir(dir)? {
+            let entry = entry?;
+            let path = entry.path();
+            let here = rel.join(entry.file_name());
+            if path.is_symlink() {
+                if path.is_dir() && !current.contains(&here) {
+                    fs::remove_file(&path)?;
+                    continue;
+                }
+            } else if path.is_dir() && walk(&path, &here, current)? {
+                fs::remove_dir(&path)?;
+                continue;
+            }
+            empty = false;
+        }
+        Ok(empty)
+    }
+    walk(base, Path::new(""), &current).map(|_| ())
 }
 
 /// The path from directory `from` to `to`, both absolute and canonical.

@@ -229,9 +229,11 @@ fn nameless(v: &Value) -> String {
     )
 }
 
-/// A label may be letters, digits and `-_.+`, at most 40 characters.
+/// A label may be letters, digits and `-_.+`, at most 40 characters, not starting with `.`
+/// (it names a folder under results/).
 fn check_label(label: &str) -> Result<(), String> {
     let ok = !label.is_empty()
+        && !label.starts_with('.')
         && label.len() <= 40
         && label
             .chars()
@@ -240,7 +242,7 @@ fn check_label(label: &str) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!(
-            "'{label}' cannot name a stage: a label is at most 40 letters, digits or '-_.+' (label the values: label: value)"
+            "'{label}' cannot name a stage: a label is at most 40 letters, digits or '-_.+', not starting with '.' (label the values: label: value)"
         ))
     }
 }
@@ -348,6 +350,7 @@ mod tests {
         assert!(refused("matrix: {kind: [a]}\n").contains("cannot be swept"));
         assert!(refused("matrix: {x: [{a: 1}]}\n").contains("label the values"));
         assert!(refused("matrix: {x: [\"a b\"]}\n").contains("cannot name a stage"));
+        assert!(refused("matrix: {x: [\"..\"]}\n").contains("not starting with '.'"));
         assert!(refused("matrix: {seed: [-1]}\n").contains("whole number"));
         let many = format!(
             "matrix: {{a: [{}], b: [{}]}}\n",

@@ -108,6 +108,23 @@ impl Pipeline {
 }
 
 impl Stage {
+    /// Its folder under `results/<pipeline>/`: its name, or for an expansion of a matrix the
+    /// matrix's name and a folder per value, `barrier/scale=beta/factor=1.1` (Hive-style: no
+    /// glob characters, which DuckDB and polars would read as a pattern, and the values come
+    /// back as columns with `hive_partitioning`).
+    pub fn results_path(&self) -> std::path::PathBuf {
+        match &self.matrix {
+            None => std::path::PathBuf::from(&self.name),
+            Some(m) => {
+                let mut p = std::path::PathBuf::from(&m.base);
+                for (k, v) in &m.values {
+                    p.push(format!("{k}={v}"));
+                }
+                p
+            }
+        }
+    }
+
     /// The name its seed derives from: its own, or its matrix's (`spec/matrix.rs`).
     pub fn seed_name(&self) -> &str {
         self.matrix.as_ref().map_or(&self.name, |m| &m.seed_name)
