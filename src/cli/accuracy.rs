@@ -38,7 +38,8 @@ pub fn accuracy(
             pipeline.display()
         )));
     }
-    let figures: Vec<String> = if figures.is_empty() {
+    let asked_default = figures.is_empty();
+    let figures: Vec<String> = if asked_default {
         FIGURES.iter().map(|f| f.to_string()).collect()
     } else {
         figures.to_vec()
@@ -46,6 +47,25 @@ pub fn accuracy(
     let io = |path: String| move |error| CliError::Io { path, error };
     let study = accuracy::gather(&loaded.pipeline, &loaded.store, &reports, &figures)
         .map_err(io(loaded.store.root().display().to_string()))?;
+    // a figure asked for by name that no case has a reference for is a typo or a figure
+    // these runs do not report
+    if let Some(f) = figures
+        .iter()
+        .find(|f| !study.cases.iter().any(|c| c.figures.contains(f)))
+        .filter(|_| !asked_default)
+    {
+        let known: Vec<&str> = study
+            .cases
+            .iter()
+            .flat_map(|c| c.runs.iter().flat_map(|r| r.figures.iter()))
+            .filter(|(_, v)| v.is_some())
+            .map(|(k, _)| k.as_str())
+            .collect();
+        return Err(CliError::Usage(format!(
+            "--figures {f}: no case of the study has a reference for it (no verlet run over dt_fraction reports it){}",
+            crate::words::suggestion(f, FIGURES.iter().copied().chain(known))
+        )));
+    }
     let dir = results_dir(pipeline, None).join(&loaded.pipeline.name);
     let written = accuracy::write(&study, &loaded.pipeline.name, &dir)
         .map_err(io(dir.display().to_string()))?;

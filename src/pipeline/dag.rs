@@ -80,7 +80,25 @@ pub fn build(p: &Pipeline) -> Result<Dag, InputError> {
             ups.push(u);
         }
         for table in s.kind.reads {
-            if !ups.iter().any(|&u| p.stages[u].kind.writes.contains(table)) {
+            let writers: Vec<&str> = ups
+                .iter()
+                .filter(|&&u| p.stages[u].kind.writes.contains(table))
+                .map(|&u| p.stages[u].name.as_str())
+                .collect();
+            // one model in: a whole matrix (or two stages writing one table) is ambiguous for
+            // a kind that does not read each stage it needs by name
+            if writers.len() > 1 && !s.kind.names_upstream {
+                return Err(InputError::at(&p.file, s.position, format!(
+                    "needs {} stages that write the '{table}' table ({}): a {} stage reads one; name one of them (an expansion by its name, quoted: \"{}\")",
+                    writers.len(),
+                    writers.join(", "),
+                    s.kind.name,
+                    writers[0]
+                ))
+                .in_stage(&s.name)
+                .on_field("needs"));
+            }
+            if writers.is_empty() {
                 return Err(InputError::at(&p.file, s.position, format!(
                     "kind '{}' reads the '{table}' table, which none of the stages it needs writes; add one to 'needs'",
                     s.kind.name

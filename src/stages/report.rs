@@ -57,7 +57,7 @@ pub const KIND: StageKind = StageKind {
     name: "report",
     version: 1,
     uses_seed: false,
-    names_upstream: false,
+    names_upstream: true,
     reads: &["summary"],
     writes: &["cases", "summary"],
     fields: &["title", "cases"],

@@ -159,6 +159,21 @@ fn a_two_point_study_writes_its_table_markdown_and_plot() {
     let png = std::fs::read(dir.join("accuracy.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     assert!(r.stdout.contains("wrote "), "{}", r.describe());
+    // a figure no run reports is refused by name, with the nearest
+    let r = p.run(&[
+        "accuracy",
+        "pipelines/short.yaml",
+        "--figures",
+        "vr_over_vpp",
+    ]);
+    assert_eq!(r.code, 2, "{}", r.describe());
+    assert!(
+        r.stderr
+            .contains("--figures vr_over_vpp: no case of the study has a reference for it")
+            && r.stderr.contains("did you mean 'vr_over_vp'?"),
+        "{}",
+        r.describe()
+    );
 }
 
 #[test]

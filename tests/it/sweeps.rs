@@ -228,6 +228,12 @@ fn a_bad_matrix_is_refused_at_its_key_before_anything_runs() {
             "pipelines/sweep.yaml:16:7: stage 'press[displacement=-0.01,bta=1.2]': field 'bta': unknown field 'bta'; did you mean 'beta'?",
         ),
         (
+            format!(
+                "{SWEEP}  again: {{kind: press, needs: press, displacement: -0.01, rate: 0.5}}\n"
+            ),
+            "stage 'again': field 'needs': needs 4 stages that write the 'elements' table (press[displacement=-0.01,beta=1.2], press[displacement=-0.01,beta=1.3], press[displacement=-0.02,beta=1.2], press[displacement=-0.02,beta=1.3]): a press stage reads one; name one of them",
+        ),
+        (
             SWEEP.replace("beta: [1.2, 1.3]", "beta: [1.2, -1.0]"),
             "pipelines/sweep.yaml:16:7: stage 'press[displacement=-0.01,beta=-1.0]': field 'beta': -1 must be > 1",
         ),
