@@ -38,6 +38,18 @@ fn scene(rows: usize, columns: usize, effects: Effects) -> Simulation {
 }
 
 fn scene_with(rows: usize, columns: usize, effects: Effects, ledger: bool) -> Simulation {
+    scene_derived(rows, columns, effects, ledger, true)
+}
+
+/// `derive`: leave out the terms the constants make zero (Table 6.1's c_pn = c_ps = 0), as
+/// every stage does; false computes every effect configured (the general pass).
+fn scene_derived(
+    rows: usize,
+    columns: usize,
+    effects: Effects,
+    ledger: bool,
+    derive: bool,
+) -> Simulation {
     let m = Material::paper_table_6_1();
     let supports = LatticeSupports {
         bottom_row: true,
@@ -52,6 +64,7 @@ fn scene_with(rows: usize, columns: usize, effects: Effects, ledger: bool) -> Si
     let mut config = SceneConfig::new(1e-4, 0.25);
     config.effects = effects;
     config.energy_ledger = ledger;
+    config.derive_effects = derive;
     Simulation::new(lattice.elements, pores, vec![m], config).expect("benchmark scene is valid")
 }
 
@@ -90,9 +103,11 @@ fn case_s(bencher: Bencher, threads: usize) {
     run_case(bencher, threads, 250, 400, 2_000, Effects::default(), false);
 }
 
-/// What each effect costs: case P on one thread with one effect switched off.
+/// What each effect costs: case P on one thread with one effect switched off. `all` is what a
+/// stage runs (the zero pore dashpots of Table 6.1 left out by the scene); `every_term`
+/// computes them anyway, as every stage did before the scene derived its effects.
 #[divan::bench(
-    args = ["all", "no_rotation", "no_friction", "no_contact_dashpots", "no_pore_dashpots",
+    args = ["every_term", "all", "no_rotation", "no_friction", "no_contact_dashpots", "no_pore_dashpots",
             "no_pore_springs", "plus_gravity", "plus_global_damping", "none"],
     sample_count = 3,
     sample_size = 1
@@ -109,6 +124,20 @@ fn effect_cost_case_p(bencher: Bencher, variant: &str) {
         "plus_global_damping" => fx.global_damping = true,
         "none" => fx = Effects::NONE,
         _ => {}
+    }
+    if variant == "every_term" {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        bencher
+            .counter(ItemsCount::new(5u64 * 300 * 20_000))
+            .with_inputs(|| scene_derived(5, 300, fx, false, false))
+            .bench_local_values(|mut sim| {
+                pool.install(|| black_box(sim.run(20_000)));
+                sim
+            });
+        return;
     }
     run_case(bencher, 1, 5, 300, 20_000, fx, false);
 }
