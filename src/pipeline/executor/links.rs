@@ -5,6 +5,7 @@
 //! cache keeps working; `results/<pipeline>/.pipeline` names the pipeline file that owns the
 //! folder, and another file with the same `pipeline:` name is refused ([`check_owner`]).
 
+use std::collections::HashSet;
 use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
@@ -88,34 +89,49 @@ pub fn link_results(
 
 /// Removes the links of stages the pipeline no longer has (a renamed stage, a matrix value
 /// taken out of its list), and the folders they leave empty: what `results/` shows is the
-/// pipeline as it is. Only links to folders go; documents, the owner file and tables stay.
+/// pipeline as it is. Only links to folders go; documents, the owner file and tables stay, and
+/// so do another run's temporary links (`.name.PID`) and the folders of current stages, which a
+/// run beside this one may be filling. A removal that another run got to first is no error.
 fn prune(base: &Path, p: &Pipeline) -> io::Result<()> {
-    let current: std::collections::HashSet<PathBuf> =
-        p.stages.iter().map(|s| s.results_path()).collect();
+    let current: HashSet<PathBuf> = p.stages.iter().map(|s| s.results_path()).collect();
+    let folders: HashSet<PathBuf> = current
+        .iter()
+        .flat_map(|c| c.ancestors().skip(1).map(Path::to_path_buf))
+        .collect();
     fn walk(
         dir: &Path,
         rel: &Path,
-        current: &std::collections::HashSet<PathBuf>,
+        current: &HashSet<PathBuf>,
+        folders: &HashSet<PathBuf>,
     ) -> io::Result<bool> {
         let mut empty = true;
-        for entry in fs::read_dir(dir)? {
-            let entry = entry?;
+        let Ok(entries) = fs::read_dir(dir) else {
+            return Ok(false);
+        };
+        for entry in entries.flatten() {
             let path = entry.path();
             let here = rel.join(entry.file_name());
+            if entry.file_name().to_string_lossy().starts_with('.') {
+                empty = false;
+                continue;
+            }
             if path.is_symlink() {
                 if path.is_dir() && !current.contains(&here) {
-                    fs::remove_file(&path)?;
+                    let _ = fs::remove_file(&path);
                     continue;
                 }
-            } else if path.is_dir() && walk(&path, &here, current)? {
-                fs::remove_dir(&path)?;
+            } else if path.is_dir()
+                && walk(&path, &here, current, folders)?
+                && !folders.contains(&here)
+            {
+                let _ = fs::remove_dir(&path);
                 continue;
             }
             empty = false;
         }
         Ok(empty)
     }
-    walk(base, Path::new(""), &current).map(|_| ())
+    walk(base, Path::new(""), &current, &folders).map(|_| ())
 }
 
 /// The path from directory `from` to `to`, both absolute and canonical.
@@ -142,4 +158,49 @@ fn link_atomically(target: &Path, link: &Path) -> io::Result<()> {
     #[cfg(not(unix))]
     fs::write(&temp, target.to_string_lossy().as_bytes())?;
     fs::rename(&temp, link)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prune_removes_stale_stage_links_and_keeps_another_runs_temporaries() {
+        let dir = std::env::temp_dir().join(format!("edem-prune-{}", std::process::id()));
+        let base = dir.join("results/p");
+        let object = dir.join("object");
+        fs::create_dir_all(&object).unwrap();
+        fs::create_dir_all(base.join("m/x=1")).unwrap();
+        fs::create_dir_all(base.join("gone/x=9")).unwrap();
+        let link = |name: &str| std::os::unix::fs::symlink(&object, base.join(name)).unwrap();
+        for name in ["a", "old", ".a.4242", "m/x=2", "gone/x=9/y=1"] {
+            link(name);
+        }
+        fs::write(base.join("figures.parquet"), b"").unwrap();
+        let text = "pipeline: p\nseed: 1\nmaterials:\n  r: {preset: paper-table-6-1}\nstages:\n  a: {kind: lattice, material: r, rows: 5, columns: 20, radius: 2.5}\n  m:\n    kind: lattice\n    material: r\n    rows: 5\n    radius: 2.5\n    matrix: {columns: [20, 30]}\n";
+        let p = crate::pipeline::spec::parse("p.yaml", text).unwrap();
+        let names: Vec<PathBuf> = p.stages.iter().map(|s| s.results_path()).collect();
+        assert_eq!(
+            names,
+            ["a", "m/columns=20", "m/columns=30"].map(PathBuf::from)
+        );
+        prune(&base, &p).unwrap();
+        assert!(base.join("a").is_symlink(), "a current stage stays");
+        assert!(
+            !base.join("old").exists(),
+            "a stage no longer in the pipeline goes"
+        );
+        assert!(!base.join("m/x=2").exists() && !base.join("m/x=1").exists());
+        assert!(
+            base.join("m").is_dir(),
+            "a current matrix's folder stays, empty or not"
+        );
+        assert!(!base.join("gone").exists(), "a folder left empty goes");
+        assert!(
+            base.join(".a.4242").is_symlink(),
+            "another run's temporary stays"
+        );
+        assert!(base.join("figures.parquet").is_file());
+        fs::remove_dir_all(&dir).unwrap();
+    }
 }
