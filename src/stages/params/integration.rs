@@ -389,16 +389,18 @@ impl Integration {
     /// assumed: the stage would take more steps than its budget was checked for (the plan's
     /// estimate of the bound, `stages/plan.rs`, was too high for this model).
     pub fn within_plan(&self) -> Result<(), String> {
-        let (Some(&planned), Some(&resolved)) = (self.planned_dt.get(), self.resolved_dt.get())
-        else {
+        let (Some(&planned), Some(&resolved), Some(fraction)) = (
+            self.planned_dt.get(),
+            self.resolved_dt.get(),
+            self.dt_fraction,
+        ) else {
             return Ok(());
         };
         if resolved >= planned {
             return Ok(());
         }
         Err(format!(
-            "dt_fraction {} of this model's bound is dt = {resolved:.4e} s, below the {planned:.4e} s its work was planned and budgeted for ({:.2}x the steps): give the stage a dt instead",
-            self.dt_fraction.unwrap_or(f64::NAN),
+            "dt_fraction {fraction} of this model's bound is dt = {resolved:.4e} s, below the {planned:.4e} s its work was planned and budgeted for ({:.2}x the steps): give the stage a dt instead",
             planned / resolved
         ))
     }
