@@ -17,4 +17,8 @@ fn main() {
     let kinds: Vec<String> = f.kinds.iter().map(|(k, h)| format!("{k}={h}")).collect();
     println!("cargo:rustc-env=EDEM_CODE_FINGERPRINT={}", f.whole);
     println!("cargo:rustc-env=EDEM_KIND_FINGERPRINTS={}", kinds.join(";"));
+    println!(
+        "cargo:rustc-env=EDEM_FIGURES_FINGERPRINT={}",
+        code_parts::figures_fingerprint(&root)
+    );
 }

@@ -169,6 +169,29 @@ pub enum Command {
         #[arg(long)]
         cache: Option<PathBuf>,
     },
+    /// Redraws a stage's figures from the cache (runs nothing): all of them into its
+    /// results folder's `figures/`, or one to a file.
+    Plot {
+        /// The pipeline file (run it first).
+        pipeline: PathBuf,
+        /// The stage (a matrix's name redraws every expansion).
+        stage: String,
+        /// The figure (`crack_map`, `rupture_front`, ...; default: every figure of the stage).
+        #[arg(long)]
+        what: Option<String>,
+        /// Write the figure here instead, as PNG or SVG by the extension.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
+    },
+    /// Exports a stage's model from the cache for other tools (runs nothing).
+    Export {
+        /// What to export.
+        #[command(subcommand)]
+        what: ExportWhat,
+    },
     /// Stability bound of a pipeline's stage (from the model it starts from, in the cache), or
     /// of the paper's section-6 fault model (Table 6.1) for a time step.
     Timestep {
@@ -191,6 +214,28 @@ pub enum Command {
         /// The integrator.
         #[arg(long, value_enum, default_value_t = IntegratorArg::Verlet)]
         integrator: IntegratorArg,
+    },
+}
+
+/// What `export` writes.
+#[derive(Subcommand)]
+pub enum ExportWhat {
+    /// VTK XML PolyData for ParaView: elements, pore springs and cracks per frame, and a .pvd
+    /// time series (default folder: results/<pipeline>/vtk/<stage>/).
+    Vtk {
+        /// The pipeline file (run it first).
+        pipeline: PathBuf,
+        /// The stage.
+        stage: String,
+        /// Every Nth recorded frame.
+        #[arg(long, default_value_t = 1)]
+        every: usize,
+        /// The folder to write into.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Cache directory.
+        #[arg(long)]
+        cache: Option<PathBuf>,
     },
 }
 

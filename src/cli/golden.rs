@@ -46,7 +46,8 @@ pub fn golden(args: &GoldenArgs) -> Result<(), CliError> {
         file: args.pipeline.clone(),
     };
     let progress = super::progress::Progress::new(true);
-    let advance = |stage: &str, done: u64, total: u64| progress.advance(stage, done, total);
+    let advance =
+        |stage: &str, tick: Option<crate::stages::Tick<'_>>| progress.advance(stage, tick);
     let reports = executor::run(
         &loaded.pipeline,
         &loaded.dag,

@@ -5,10 +5,12 @@
 pub mod accuracy;
 pub mod args;
 pub mod dag;
+pub mod export;
 pub mod gc;
 pub mod golden;
 pub mod history;
 pub mod json;
+pub mod plot;
 pub mod progress;
 pub mod run;
 pub mod show;
@@ -17,7 +19,7 @@ pub mod timestep;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-use self::args::{Command, GoldenAction, IntegratorArg};
+use self::args::{Command, ExportWhat, GoldenAction, IntegratorArg};
 use crate::pipeline::budget;
 use crate::pipeline::dag::{self as graph, Dag};
 use crate::pipeline::executor::RunError;
@@ -353,6 +355,35 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             figures,
             cache,
         } => print(&accuracy::accuracy(&pipeline, &figures, cache.as_deref())?),
+        Command::Export {
+            what:
+                ExportWhat::Vtk {
+                    pipeline,
+                    stage,
+                    every,
+                    out,
+                    cache,
+                },
+        } => print(&export::vtk(
+            &pipeline,
+            &stage,
+            every,
+            out.as_deref(),
+            cache.as_deref(),
+        )?),
+        Command::Plot {
+            pipeline,
+            stage,
+            what,
+            out,
+            cache,
+        } => print(&plot::plot(
+            &pipeline,
+            &stage,
+            what.as_deref(),
+            out.as_deref(),
+            cache.as_deref(),
+        )?),
         Command::Timestep {
             pipeline: Some(pipeline),
             stage,

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use super::{CliError, load, note, print, results_dir, stage_names};
+use super::{CliError, load, print, results_dir, stage_names};
 use crate::pipeline::executor::{self, RunOptions, StageReport, Status};
 use crate::pipeline::input_error::InputError;
 
@@ -67,13 +67,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     // `status` and `--dry-run` print their list once, as the table; a run logs each stage as
     // it settles (to stderr), then prints the table.
     let quiet = args.quiet || args.dry_run || args.json;
-    let log = move |line: &str| {
+    let progress = super::progress::Progress::new(quiet);
+    let log = |line: &str| {
         if !quiet {
-            note(line);
+            progress.line(line);
         }
     };
-    let progress = super::progress::Progress::new(args.quiet || args.dry_run || args.json);
-    let advance = |stage: &str, done: u64, total: u64| progress.advance(stage, done, total);
+    let advance =
+        |stage: &str, tick: Option<crate::stages::Tick<'_>>| progress.advance(stage, tick);
     let reports = executor::run(
         &loaded.pipeline,
         &loaded.dag,
@@ -123,6 +124,7 @@ pub(super) fn write_figures(
     golden: Option<&std::path::Path>,
 ) -> Result<(), CliError> {
     let objects = executor::finished_objects(&loaded.store, reports);
+    write_report_page(results, loaded, file, reports)?;
     crate::pipeline::figures::write_run_table(
         &results.join(&loaded.pipeline.name),
         &loaded.pipeline.name,
@@ -138,6 +140,40 @@ pub(super) fn write_figures(
             .to_string(),
         error,
     })
+}
+
+/// `results/<pipeline>/report.{html,md}`: every stage of the pipeline, those this run did not
+/// reach (`--only`) as the cache has them.
+fn write_report_page(
+    results: &std::path::Path,
+    loaded: &super::Loaded,
+    file: &std::path::Path,
+    reports: &[StageReport],
+) -> Result<(), CliError> {
+    let p = &loaded.pipeline;
+    let all: Vec<StageReport> = if reports.len() < p.stages.len() {
+        executor::plan(p, &loaded.dag, &loaded.store, &[])?
+            .into_iter()
+            .map(|planned| {
+                reports
+                    .iter()
+                    .find(|r| r.stage == planned.stage)
+                    .cloned()
+                    .unwrap_or(planned)
+            })
+            .collect()
+    } else {
+        reports.to_vec()
+    };
+    let objects = executor::finished_objects(&loaded.store, &all);
+    let dir = results.join(&p.name);
+    let io = |error| CliError::Io {
+        path: dir.join("report.html").display().to_string(),
+        error,
+    };
+    let page = crate::pipeline::report_page::gather(p, file, &objects, &all).map_err(io)?;
+    crate::pipeline::report_page::write(&dir, &page).map_err(io)?;
+    Ok(())
 }
 
 /// The run table: stage, status, wall seconds, and the key figure and reason; the stage

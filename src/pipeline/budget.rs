@@ -11,6 +11,7 @@ use super::input_error::InputError;
 use super::spec::{Pipeline, Stage};
 use crate::stages::ParamError;
 use crate::stages::plan::{ModelShape, Plan, PlanInput};
+use crate::stages::shared::frames;
 
 /// The most time steps one stage may plan, by default: at 10,000 elements and 40 ns per
 /// element-step about an hour; the paper pipeline's largest stage plans at most 819,000
@@ -115,7 +116,7 @@ pub fn check(p: &Pipeline, dag: &Dag) -> Result<Vec<Plan>, InputError> {
             needs: &stage.needs,
         };
         let plan = (stage.kind.plan)(&input).map_err(|e| refusal(p, stage, e))?;
-        within_budget(p, stage, &plan)?;
+        within_budget(p, stage, &plan, plan.model.as_ref().or(given))?;
         models[s] = plan.model.clone().or_else(|| given.cloned());
         plans[s] = Some(plan);
     }
@@ -124,7 +125,45 @@ pub fn check(p: &Pipeline, dag: &Dag) -> Result<Vec<Plan>, InputError> {
 
 const GIB: f64 = (1u64 << 30) as f64;
 
-fn within_budget(p: &Pipeline, stage: &Stage, plan: &Plan) -> Result<(), InputError> {
+/// The frames a stage asks for: refused for a kind whose experiment is not one scene, and
+/// their memory (elements x frames) added to what its plan needs.
+fn frames_memory(
+    stage: &Stage,
+    plan: &Plan,
+    model: Option<&ModelShape>,
+) -> Result<u64, ParamError> {
+    let Some(every) = stage.canonical["frames"]["every"].as_f64() else {
+        return Ok(0);
+    };
+    if !frames::KINDS.contains(&stage.kind.name) {
+        return Err(ParamError::new(
+            "frames",
+            format!(
+                "a {} stage runs more than one scene (or none), so it records no frames;                  the kinds that do: {}",
+                stage.kind.name,
+                frames::KINDS.join(", ")
+            ),
+        ));
+    }
+    let dt = stage.canonical["dt"].as_f64().unwrap_or(plan.work.dt);
+    let elements = model.map_or(0, |m| m.elements) as f64;
+    let count = 1.0 + plan.work.steps as f64 * dt / every;
+    Ok((count * elements * frames::BYTES_PER_ELEMENT_FRAME).min(u64::MAX as f64) as u64)
+}
+
+fn within_budget(
+    p: &Pipeline,
+    stage: &Stage,
+    plan: &Plan,
+    model: Option<&ModelShape>,
+) -> Result<(), InputError> {
+    let extra = frames_memory(stage, plan, model).map_err(|e| refusal(p, stage, e))?;
+    let mut plan = plan.clone();
+    plan.work.memory = plan.work.memory.saturating_add(extra);
+    if extra > 0 {
+        plan.work.memory_field = "frames.every".into();
+    }
+    let plan = &plan;
     let w = &plan.work;
     let budget = &p.budget;
     if w.steps > budget.max_steps {

@@ -118,10 +118,33 @@ pub const MODEL_FILES: &[&str] = &[
     "strength.rs",
 ];
 
-/// Under `src/stages`, never covered: checks, not results (`plan.rs`), and the fidelity
+/// Under `src/stages`, never covered: checks, not results (`plan.rs`), the fidelity
 /// presets, whose values reach a result only through the resolved parameters that the key
-/// hashes anyway (`dt_fraction`, `integrator`, `effects`).
+/// hashes anyway (`dt_fraction`, `integrator`, `effects`), and the pictures drawn from the
+/// tables (`figures/`, covered by [`figures_fingerprint`] instead).
 const NOT_RESULTS: &[&str] = &["plan.rs", "params/fidelity.rs"];
+
+/// Under `src/stages`, folders never covered (see [`NOT_RESULTS`]).
+const NOT_RESULTS_FOLDERS: &[&str] = &["figures/"];
+
+/// The fingerprint of what draws the pictures: `src/stages/figures` and `src/report/chart.rs`
+/// with its font. A cached stage whose `figures/` were drawn by other code is redrawn.
+pub fn figures_fingerprint(root: &Path) -> String {
+    let src = root.join("src");
+    let mut paths = Vec::new();
+    files(&src.join("stages").join("figures"), &mut paths);
+    paths.push(src.join("report").join("chart.rs"));
+    paths.sort();
+    let mut h = Sha256::new();
+    hash_file(&mut h, root, &root.join("Cargo.lock"), false);
+    for path in &paths {
+        hash_file(&mut h, root, path, true);
+    }
+    if let Ok(font) = fs::read(src.join("report").join("DejaVuSans.ttf")) {
+        h.update(&font);
+    }
+    hex(&h.finalize())
+}
 
 /// The fingerprints of a source tree: one per kind, and the whole (a hash of them all).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -148,7 +171,9 @@ pub fn fingerprints(root: &Path) -> Fingerprints {
     files(&src.join("stages"), &mut stages);
     stages.retain(|p| {
         let rel = relative(&src.join("stages"), p);
-        !owned.contains(&rel.as_str()) && !NOT_RESULTS.contains(&rel.as_str())
+        !owned.contains(&rel.as_str())
+            && !NOT_RESULTS.contains(&rel.as_str())
+            && !NOT_RESULTS_FOLDERS.iter().any(|f| rel.starts_with(f))
     });
     shared.extend(stages);
     shared.sort();

@@ -22,6 +22,8 @@ pub mod golden;
 pub mod history;
 pub mod input_error;
 pub mod locate;
+pub mod report_page;
 pub mod spec;
 pub mod spelling;
 pub mod store;
+pub mod vtk;

@@ -1,13 +1,13 @@
 //! The accuracy study's plot: for each case, the error of its headline figure against the
 //! wall time of each run (log-log), a colour per family of settings, the Pareto front as a
-//! line. Text comes from the bundled DejaVu Sans (its licence beside it), so the PNG looks the
-//! same on a machine without fonts.
+//! line. Text comes from the bundled DejaVu Sans (`chart::register_font`), so the PNG looks
+//! the same on a machine without fonts.
 
 use std::path::Path;
-use std::sync::OnceLock;
 
 use plotters::prelude::*;
-use plotters::style::FontStyle;
+
+use super::chart::{colour, register_font};
 
 /// One family of points (`dt, verlet`, `effects`, ...).
 pub struct Series {
@@ -31,27 +31,6 @@ pub struct Panel {
 
 /// Errors below this are drawn at it (a log axis has no zero); the caption says so.
 pub const ERROR_FLOOR: f64 = 1e-6;
-
-const COLOURS: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-];
-
-fn register_font() -> Result<(), String> {
-    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
-    FONT.get_or_init(|| {
-        let bytes: &'static [u8] = include_bytes!("DejaVuSans.ttf");
-        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
-            .map_err(|_| "the bundled font is unreadable".to_string())
-    })
-    .clone()
-}
 
 /// Draws the panels, one above the other, into a PNG at `path`.
 pub fn accuracy_png(path: &Path, panels: &[Panel]) -> Result<(), String> {
@@ -124,7 +103,7 @@ fn draw_panel<DB: DrawingBackend>(
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     }
     for (k, s) in panel.series.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
+        let colour = colour(k);
         chart
             .draw_series(
                 s.points

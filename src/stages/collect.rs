@@ -47,6 +47,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: true,
     reads: &["summary"],
     writes: &["collected", "summary"],
+    figures: &["fronts"],
     fields: &["figures"],
     dynamic: false,
     parse: parse::<CollectParams>,
@@ -270,7 +271,7 @@ mod tests {
             params: &CollectParams::default(),
             seed: 0,
             upstream: vec![("m[dt=0.1]", &ta), ("m[dt=0.2]", &tb)],
-            progress: &|_, _| {},
+            progress: &|_| {},
         };
         let out = run(&input).unwrap();
         let t = &out.tables[0];

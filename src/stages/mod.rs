@@ -10,11 +10,13 @@
 //!   bonding, press and pre-shear, the critical parameters, the fracture demand;
 //! - [`report`]: the experiments' figures beside the paper's;
 //! - [`collect`]: the summaries of many stages (a matrix) as one table;
+//! - [`figures`]: the paper's figures drawn from a stage's tables;
 //! - [`params`]: parameters, their shared groups and their resolution.
 
 pub mod collect;
 pub mod crust;
 pub mod fault;
+pub mod figures;
 pub mod params;
 pub mod plan;
 pub mod report;
@@ -47,6 +49,9 @@ pub struct StageKind {
     pub reads: &'static [&'static str],
     /// Tables it writes (`summary` among them: its figures).
     pub writes: &'static [&'static str],
+    /// The pictures drawn from its tables ([`figures::FIGURES`]), in its results folder's
+    /// `figures/` as PNG and SVG.
+    pub figures: &'static [&'static str],
     /// Its own parameter fields, for suggestions.
     pub fields: &'static [&'static str],
     /// Whether it integrates a model in time (then the [`params::Integration`] fields are
@@ -123,8 +128,59 @@ impl StageError {
     }
 }
 
-/// Progress of a long stage: (done, total) in the stage's own unit.
-pub type ProgressFn<'a> = &'a (dyn Fn(u64, u64) + Sync);
+/// Where a long stage is: `done` of `total` in its own unit (steps, trials), and what it is
+/// doing in simulated time (`damping to rest, t = 0.31 s / at most 0.80 s`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tick<'a> {
+    /// Units done.
+    pub done: u64,
+    /// Units it plans at most.
+    pub total: u64,
+    /// What it is doing ("" when it says nothing).
+    pub phase: &'a str,
+    /// Simulated time into the phase, s.
+    pub time_s: Option<f64>,
+    /// The phase's simulated time at most, s.
+    pub until_s: Option<f64>,
+}
+
+impl<'a> Tick<'a> {
+    /// `done` of `total` units.
+    pub fn units(done: u64, total: u64) -> Tick<'a> {
+        Tick {
+            done,
+            total,
+            ..Tick::default()
+        }
+    }
+
+    /// The same tick in phase `phase`, `time` s into it of at most `until` s.
+    pub fn at(self, phase: &'a str, time: f64, until: f64) -> Tick<'a> {
+        Tick {
+            phase,
+            time_s: Some(time),
+            until_s: Some(until),
+            ..self
+        }
+    }
+
+    /// The same tick in phase `phase`, with no simulated time.
+    pub fn doing(self, phase: &'a str) -> Tick<'a> {
+        Tick { phase, ..self }
+    }
+
+    /// This tick as `offset + done * share / total` of `total_all` (a phase inside a stage).
+    pub fn within(self, offset: u64, share: u64, total_all: u64) -> Tick<'a> {
+        Tick {
+            done: offset + self.done * share / self.total.max(1),
+            total: total_all,
+            ..self
+        }
+    }
+}
+
+/// Progress of a long stage.
+pub type ProgressFn<'a> = &'a (dyn Fn(Tick) + Sync);
 
 /// What a stage is given.
 pub struct StageInput<'a> {

@@ -152,6 +152,8 @@ pub struct Work {
     pub memory_field: String,
     /// The steps of the longest phase so far.
     phase_max: u64,
+    /// The time step of its phases, s (0 when it has none).
+    pub dt: f64,
 }
 
 impl Work {
@@ -167,6 +169,7 @@ impl Work {
     /// Adds the steps of a phase of `time` seconds at `dt`, set by `field`; the phase with
     /// the most steps names the field.
     pub fn phase(&mut self, field: &str, what: &str, time: f64, dt: f64) {
+        self.dt = dt;
         let steps = steps_for(time, dt);
         if steps >= self.phase_max {
             self.phase_max = steps;

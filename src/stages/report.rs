@@ -60,6 +60,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: true,
     reads: &["summary"],
     writes: &["cases", "summary"],
+    figures: &[],
     fields: &["title", "cases"],
     dynamic: false,
     parse: parse::<ReportParams>,

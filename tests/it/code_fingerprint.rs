@@ -72,6 +72,12 @@ fn comments_formatting_cli_and_documents_rerun_nothing() {
         set(&[])
     );
     assert_eq!(rerun_by("c7", "src/stages/plan.rs", code), set(&[]));
+    // the figures are views of the tables: their code has its own fingerprint
+    assert_eq!(
+        rerun_by("c10", "src/stages/figures/maps.rs", code),
+        set(&[])
+    );
+    assert_eq!(rerun_by("c11", "src/report/chart.rs", code), set(&[]));
     assert_eq!(
         rerun_by("c8", "README.md", |t| format!("{t}\nmore\n")),
         set(&[])
@@ -147,4 +153,16 @@ fn every_registered_kind_has_its_fingerprint_and_its_files_exist() {
         }
     }
     assert_eq!(KINDS.len(), edem_pipe::stages::REGISTRY.len());
+}
+
+#[test]
+fn a_figure_edit_changes_the_figures_fingerprint_only() {
+    let dir = tree("f1");
+    let before = edem_pipe::pipeline::code_parts::figures_fingerprint(&dir);
+    let path = dir.join("src/stages/figures/series.rs");
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, code(&text)).unwrap();
+    let after = edem_pipe::pipeline::code_parts::figures_fingerprint(&dir);
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_ne!(before, after);
 }

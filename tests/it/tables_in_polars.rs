@@ -162,8 +162,8 @@ fn the_dynamic_stages_tables_read_in_polars_with_their_schemas() {
     ];
     let read = check_tables(&p, "dynamic", &stages);
     // press and preshear: 6 state tables, forces, rest_decay, summary; critical: 6 + cracks +
-    // summary; rupture: 6 + cracks, rupture_front, forces, summary; second-crack: trials,
+    // summary; rupture: 6 + cracks, rupture_front, rupture_fits, forces, summary; second-crack: trials,
     // cracks, rest_decay, summary; crack-swarm: cracks, forces, summary; report: cases, summary
-    assert_eq!(read, 9 + 9 + 8 + 10 + 4 + 3 + 2);
+    assert_eq!(read, 9 + 9 + 8 + 11 + 4 + 3 + 2);
     assert!(p.dir.join("results/dynamic/summary.md").exists());
 }

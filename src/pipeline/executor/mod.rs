@@ -13,6 +13,7 @@ mod board;
 mod diagnostics;
 mod links;
 mod object;
+pub mod pictures;
 mod record;
 
 use std::collections::{BTreeMap, VecDeque};
@@ -101,8 +102,8 @@ type Outcome = (
     Result<Made, StageFailure>,
 );
 
-/// Receives (stage, done, total) as long stages advance.
-pub type ProgressFn<'a> = &'a (dyn Fn(&str, u64, u64) + Sync);
+/// Receives (stage, where it is) as long stages advance, and (stage, None) when one ends.
+pub type ProgressFn<'a> = &'a (dyn Fn(&str, Option<crate::stages::Tick>) + Sync);
 
 /// Runs (or, with `dry_run`, plans) a pipeline. `log` receives one line per event, `progress`
 /// the progress of long stages.
@@ -224,6 +225,16 @@ pub fn run(
                 other => other?,
             }
         }
+        let dirs: Vec<Option<PathBuf>> = board
+            .done
+            .iter()
+            .map(|d| {
+                d.as_ref()
+                    .filter(|d| !d.dir.as_os_str().is_empty())
+                    .map(|d| d.dir.clone())
+            })
+            .collect();
+        pictures::refresh(pipeline, dag, &dirs, log);
         if let Some(results) = &options.results {
             links::link_results(results, pipeline, &options.file, &board.done)?;
         }
@@ -464,5 +475,5 @@ pub fn plan(
         results: None,
         file: PathBuf::from(&pipeline.file),
     };
-    run(pipeline, dag, store, &options, &|_| {}, &|_, _, _| {})
+    run(pipeline, dag, store, &options, &|_| {}, &|_, _| {})
 }

@@ -12,6 +12,7 @@ use sha2::{Digest, Sha256};
 
 use super::ProgressFn;
 use super::diagnostics::write_diagnostic;
+use super::pictures;
 use crate::pipeline::dag::Dag;
 use crate::pipeline::fingerprint::{CODE_FINGERPRINT, KeyRecord, canonical};
 use crate::pipeline::spec::Pipeline;
@@ -126,9 +127,12 @@ pub fn make_object(
             .iter()
             .map(|(n, t)| (n.as_str(), t.as_slice()))
             .collect(),
-        progress: &|done, total| progress(&stage.name, done, total),
+        progress: &|tick| progress(&stage.name, Some(tick)),
     };
-    let output = match pool.install(|| (stage.kind.run)(&input)) {
+    let ran = pool.install(|| (stage.kind.run)(&input));
+    // the stage's progress ends here, before its completion line
+    progress(&stage.name, None);
+    let output = match ran {
         Ok(o) => o,
         Err(e) => {
             let _ = fs::remove_dir_all(&temp);
@@ -157,6 +161,16 @@ pub fn make_object(
     };
     let key_figure = output.figures.key_line();
     let result = write_object(&temp, job, &output, &timing).and_then(|outputs| {
+        let mut tables: Vec<Table> = output.tables.clone();
+        tables.push(output.figures.table());
+        let input = crate::stages::figures::Input {
+            stage: &stage.name,
+            tables: &tables,
+            upstream: &upstream_tables,
+            params: &stage.canonical,
+        };
+        let drawn = pictures::draw(&temp, stage.kind, &input)?;
+        pictures::report(&stage.name, &drawn, log);
         let dir = store.commit(&temp, job.key)?;
         Ok(Done { outputs, dir })
     });

@@ -16,7 +16,7 @@ use crate::stages::params::{StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, check_speed, dynamic_base, num};
 use crate::stages::shared::rest::{RestParams, damp_to_rest};
 use crate::stages::shared::scene::Scene;
-use crate::stages::{ParamError, ProgressFn, StageError, StageInput, StageKind, StageOutput};
+use crate::stages::{ParamError, ProgressFn, StageError, StageInput, StageKind, StageOutput, Tick};
 use crate::tables::events::ForceSeries;
 use crate::tables::summary::Figures;
 
@@ -63,6 +63,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: false,
     reads: &["elements", "divisions"],
     writes: crate::stages::shared::scene::state_tables_and!("forces", "rest_decay", "summary"),
+    figures: &["forces", "rest_decay", "model_displacement"],
     fields: &[
         "width",
         "height",
@@ -157,7 +158,11 @@ fn shrink(
         if k % every == 0 {
             let sums: Vec<(f64, f64)> = walls.iter().map(|g| scene.sim.reaction(g)).collect();
             forces.push(scene.sim.time, scene.sim.step, &sums);
-            progress(k, 2 * steps);
+            progress(Tick::units(k, 2 * steps).at(
+                "shrinking the walls in",
+                k as f64 * dt,
+                steps as f64 * dt,
+            ));
         }
     }
     Ok(())
@@ -293,8 +298,8 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     anchor_walls(&mut scene, &all, |n| start[n].2 * scale_end, p);
     scene.restart_ledger();
     let (damp_step, damp_time) = (scene.sim.step, scene.sim.time);
-    let decay = damp_to_rest(&mut scene, &p.rest, &walls, &|d, t| {
-        (input.progress)(steps + d * steps / t.max(1), 2 * steps)
+    let decay = damp_to_rest(&mut scene, &p.rest, &walls, &|tick: Tick| {
+        (input.progress)(tick.within(steps, steps, 2 * steps))
     })?;
     for (k, row) in decay.reactions.iter().enumerate() {
         let t = decay.time[k];

@@ -18,7 +18,7 @@ use crate::kernel::BreakEvent;
 use crate::stages::params::{StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::shared::scene::{Scene, crack_figures};
-use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
+use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput, Tick};
 use crate::tables::events::{ForceSeries, cracks_table};
 use crate::tables::series::histories_table;
 use crate::tables::summary::Figures;
@@ -68,6 +68,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: false,
     reads: crate::stages::shared::scene::MODEL_TABLES,
     writes: &["cracks", "forces", "histories", "summary"],
+    figures: &["crack_map", "forces", "histories"],
     fields: &["beta_rate", "duration", "base", "lines", "line_height"],
     dynamic: true,
     parse: parse_dynamic::<FractureParams>,
@@ -173,7 +174,11 @@ fn lower_beta(
             for (h, &i) in watched.iter().enumerate() {
                 log.histories[h].push(scene.sim.elements.x[i] - x0[h]);
             }
-            (input.progress)(k, steps);
+            (input.progress)(Tick::units(k, steps).at(
+                "lowering beta",
+                k as f64 * dt,
+                steps as f64 * dt,
+            ));
         }
     }
     Ok(log)
@@ -209,14 +214,13 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let mut f = Figures::new();
     fracture_figures(&mut f, &log, beta_start, t0);
     scene.numerics(&mut f);
-    Ok(StageOutput::new(
-        vec![
-            cracks_table(&log.cracks),
-            log.forces.to_table(),
-            histories_table(&log.forces.time, &log.histories),
-        ],
-        f,
-    ))
+    let mut tables = vec![
+        cracks_table(&log.cracks),
+        log.forces.to_table(),
+        histories_table(&log.forces.time, &log.histories),
+    ];
+    tables.extend(scene.frames_table());
+    Ok(StageOutput::new(tables, f))
 }
 
 /// The cracks, the base's shear before and after them and how rough it is early and late,

@@ -166,6 +166,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: false,
     reads: &[],
     writes: &["elements", "divisions", "summary"],
+    figures: &["radii"],
     fields: &[
         "material",
         "count",

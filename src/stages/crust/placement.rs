@@ -6,7 +6,7 @@ use rand_distr::{Distribution, LogNormal};
 
 use crate::kernel::{ElementSet, Material, Motion};
 use crate::stages::shared::random::uniform;
-use crate::stages::{ProgressFn, StageError};
+use crate::stages::{ProgressFn, StageError, Tick};
 
 /// Radii from the log-normal distribution of eq. 4.2.1 with mean `mu` and sd `sigma`
 /// (lambda = ln mu - zeta^2/2, zeta^2 = ln(1 + sigma^2/mu^2)), redrawn outside [lo, hi].
@@ -73,7 +73,7 @@ pub fn place(
     let total = order.len() as u64;
     for (n, &k) in order.iter().enumerate() {
         if n % 8192 == 0 {
-            progress(n as u64, total);
+            progress(Tick::units(n as u64, total).doing("placing discs"));
         }
         let r = radii[k];
         let mut done = false;
@@ -108,7 +108,7 @@ pub fn place(
             )));
         }
     }
-    progress(total, total);
+    progress(Tick::units(total, total).doing("placing discs"));
     Ok(placed)
 }
 

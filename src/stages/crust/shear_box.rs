@@ -21,7 +21,7 @@ use crate::kernel::{BreakEvent, Motion};
 use crate::stages::params::{StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, check_speed, dynamic_base, num};
 use crate::stages::shared::scene::{Scene, crack_figures};
-use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
+use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput, Tick};
 use crate::tables::events::{ForceSeries, cracks_table};
 use crate::tables::series::{DisplacementRow, area_table, crack_counts_table, displacements_table};
 use crate::tables::summary::Figures;
@@ -101,6 +101,14 @@ pub const KIND: StageKind = StageKind {
         "displacements",
         "crack_counts",
         "summary",
+    ],
+    figures: &[
+        "crack_map",
+        "displacements",
+        "forces",
+        "area",
+        "crack_counts",
+        "event_sizes",
     ],
     fields: &[
         "displacement",
@@ -212,7 +220,7 @@ fn shear(
                 .push(t, scene.sim.step, &[scene.sim.reaction(&upper)]);
             log.area_t.push(t);
             log.area.push(ring(scene));
-            (input.progress)(k, steps);
+            (input.progress)(Tick::units(k, steps).at("shearing", t, steps as f64 * dt));
         }
         while next_station < stations.len() && t >= stations[next_station] {
             let e = &scene.sim.elements;
@@ -291,16 +299,15 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     f.number("duration_s", duration, "s", "how long it sheared");
     shear_figures(&mut f, p, &log, &times);
     scene.numerics(&mut f);
-    Ok(StageOutput::new(
-        vec![
-            cracks_table(&log.cracks),
-            log.forces.to_table(),
-            area_table(&log.area_t, &log.area),
-            displacements_table(&log.stations),
-            crack_counts_table(p.bin, &counts),
-        ],
-        f,
-    ))
+    let mut tables = vec![
+        cracks_table(&log.cracks),
+        log.forces.to_table(),
+        area_table(&log.area_t, &log.area),
+        displacements_table(&log.stations),
+        crack_counts_table(p.bin, &counts),
+    ];
+    tables.extend(scene.frames_table());
+    Ok(StageOutput::new(tables, f))
 }
 
 /// Cracks, force drops and the ring's area.

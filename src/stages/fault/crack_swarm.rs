@@ -17,7 +17,7 @@ use crate::stages::params::{StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::shared::rest::{RestParams, damp_to_rest};
 use crate::stages::shared::scene::{Scene, crack_figures};
-use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
+use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput, Tick};
 use crate::tables::events::cracks_table;
 use crate::tables::summary::Figures;
 
@@ -87,6 +87,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: false,
     reads: crate::stages::shared::scene::MODEL_TABLES,
     writes: &["cracks", "forces", "summary"],
+    figures: &["crack_map", "forces"],
     fields: &[
         "z",
         "pairs",
@@ -126,12 +127,12 @@ fn create_pairs(
     };
     let mut pair_cracks = Vec::new();
     for (n, pair) in p.pairs.iter().enumerate() {
-        (input.progress)(n as u64, p.pairs.len() as u64 + 1);
+        (input.progress)(Tick::units(n as u64, p.pairs.len() as u64 + 1).doing("isolated pairs"));
         for &x in pair {
             site(p, x).incite(scene);
         }
-        let log = run_cracking(scene, &settle, &[], &[], &|_, _| {})?;
-        let decay = damp_to_rest(scene, &p.rest, &[], &|_, _| {})?;
+        let log = run_cracking(scene, &settle, &[], &[], &|_| {})?;
+        let decay = damp_to_rest(scene, &p.rest, &[], &|_| {})?;
         pair_cracks.push(log.cracks.len() + decay.cracks.len());
     }
     Ok(pair_cracks)
@@ -200,8 +201,10 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
     let groups: Vec<Vec<u32>> = watched.iter().map(|&m| vec![m]).collect();
     let t0 = scene.sim.time;
-    let log = run_cracking(&mut scene, &p.limits, &names_ref, &groups, &|d, t| {
-        (input.progress)(p.pairs.len() as u64 * t + d, (p.pairs.len() as u64 + 1) * t)
+    let pairs = p.pairs.len() as u64;
+    let log = run_cracking(&mut scene, &p.limits, &names_ref, &groups, &|tick: Tick| {
+        let t = tick.total.max(1);
+        (input.progress)(tick.within(pairs * t, t, (pairs + 1) * t))
     })?;
     let mut f = Figures::new();
     f.count(
@@ -230,10 +233,9 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     );
     f.extend(per_watched);
     scene.numerics(&mut f);
-    Ok(StageOutput::new(
-        vec![cracks_table(&log.cracks), log.forces.to_table()],
-        f,
-    ))
+    let mut tables = vec![cracks_table(&log.cracks), log.forces.to_table()];
+    tables.extend(scene.frames_table());
+    Ok(StageOutput::new(tables, f))
 }
 
 /// How the cracked zone spread after the trigger: its cracks, its extent both ways, whether

@@ -6,8 +6,8 @@ use crate::analysis::rupture_front::{
     CrackPoint, LineFit, fit_window, front_advances, late_cracks, segment_speeds,
 };
 use crate::kernel::BreakEvent;
-use crate::tables::Table;
 use crate::tables::series::rupture_front_table;
+use crate::tables::{Table, TableBuilder};
 
 /// What a rupture's front did, for the summary.
 pub struct FrontFigures {
@@ -23,6 +23,43 @@ pub struct FrontFigures {
     pub late: usize,
     /// Speeds over consecutive 50 m windows inside the barrier (or the whole fault).
     pub segments: Vec<(f64, f64)>,
+    /// The distances from the incitation between which each fit took the front's advances:
+    /// before the barrier, and inside it if there is one, m.
+    pub windows: ([f64; 2], Option<[f64; 2]>),
+}
+
+impl FrontFigures {
+    /// The `rupture_fits` table: each fit of the front (before the barrier, or the whole
+    /// fault; inside the barrier), its slope, intercept and window, and whether it is the
+    /// headline Vr. A figure draws the fitted lines from it.
+    pub fn fits_table(&self, barrier: bool) -> Table {
+        let mut rows: Vec<(&str, LineFit, [f64; 2], bool)> = Vec::new();
+        if let Some(b) = self.before {
+            let segment = if barrier {
+                "before the barrier"
+            } else {
+                "along the fault"
+            };
+            rows.push((segment, b, self.windows.0, !barrier));
+        }
+        if let (Some(i), Some(w)) = (self.inside, self.windows.1) {
+            rows.push(("inside the barrier", i, w, true));
+        }
+        TableBuilder::new("rupture_fits")
+            .strings("segment", rows.iter().map(|r| r.0))
+            .f64s("slope_m_per_s", rows.iter().map(|r| r.1.slope))
+            .unit("m/s")
+            .f64s("intercept_m", rows.iter().map(|r| r.1.intercept))
+            .unit("m")
+            .f64s("from_m", rows.iter().map(|r| r.2[0]))
+            .unit("m")
+            .f64s("to_m", rows.iter().map(|r| r.2[1]))
+            .unit("m")
+            .u64s("points", rows.iter().map(|r| r.1.points as u64))
+            .unit("1")
+            .bools("headline", rows.iter().map(|r| r.3))
+            .build()
+    }
 }
 
 /// The front's figures for cracks `points` (time since incitation, x) from `origin` to the
@@ -40,8 +77,8 @@ pub fn front_figures(
     let edge = barrier.map(|b| b - origin).unwrap_or(length);
     let [from, to] = fit.unwrap_or([0.1 * length, edge - 0.05 * length]);
     let before = fit_window(&advances, from, to.min(edge));
-    let inside =
-        barrier.and_then(|_| fit_window(&advances, edge + 0.05 * length, length - 0.05 * length));
+    let inside_window = [edge + 0.05 * length, length - 0.05 * length];
+    let inside = barrier.and_then(|_| fit_window(&advances, inside_window[0], inside_window[1]));
     let last = advances
         .last()
         .copied()
@@ -53,6 +90,7 @@ pub fn front_figures(
         last_advance: last.time,
         late: late_cracks(points, origin, 1.0, 3.0 * spacing, 10.0 * spacing),
         segments: segment_speeds(&advances, if barrier.is_some() { edge } else { 0.0 }, 50.0),
+        windows: ([from, to.min(edge)], barrier.map(|_| inside_window)),
     }
 }
 

@@ -8,7 +8,7 @@ use crate::kernel::{BreakCause, BreakEvent, PoreState, StrengthScale};
 use crate::stages::params::{count, positive};
 use crate::stages::plan::ModelShape;
 use crate::stages::shared::scene::Scene;
-use crate::stages::{ParamError, ProgressFn, StageError};
+use crate::stages::{ParamError, ProgressFn, StageError, Tick};
 use crate::tables::events::ForceSeries;
 
 /// How the springs at a site are cracked.
@@ -184,7 +184,7 @@ pub fn run_cracking(
         }
         if k % every == 0 {
             record(scene, &mut forces);
-            progress(k, steps);
+            progress(Tick::units(k, steps).at("rupture running", k as f64 * dt, limits.duration));
         }
         if k - last_crack > quiet {
             stopped = "no crack for quiet_time";

@@ -79,6 +79,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: false,
     reads: &[],
     writes: &["elements", "divisions", "summary"],
+    figures: &[],
     fields: &[
         "material",
         "rows",

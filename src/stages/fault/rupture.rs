@@ -82,9 +82,11 @@ pub const KIND: StageKind = StageKind {
     writes: crate::stages::shared::scene::state_tables_and!(
         "cracks",
         "rupture_front",
+        "rupture_fits",
         "forces",
         "summary"
     ),
+    figures: &["crack_map", "rupture_front", "forces"],
     fields: &[
         "incite",
         "barrier",
@@ -306,6 +308,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let mut tables = scene.tables();
     tables.push(cracks_table(&cracks));
     tables.push(front_table(&points, origin, t0, spacing));
+    tables.push(front.fits_table(barrier_start.is_some()));
     tables.push(log.forces.to_table());
     Ok(StageOutput::new(tables, f))
 }

@@ -16,7 +16,7 @@ use crate::stages::params::{StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::shared::rest::{RestParams, damp_to_rest};
 use crate::stages::shared::scene::Scene;
-use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
+use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput, Tick};
 use crate::tables::events::cracks_table;
 use crate::tables::series::{TrialRow, trials_table};
 use crate::tables::summary::Figures;
@@ -68,6 +68,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: false,
     reads: crate::stages::shared::scene::MODEL_TABLES,
     writes: &["trials", "cracks", "rest_decay", "summary"],
+    figures: &["trials", "crack_map", "rest_decay"],
     fields: &[
         "first",
         "settle_time",
@@ -142,9 +143,9 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
         &settle,
         &["below_first"],
         &[vec![below_first]],
-        &|_, _| {},
+        &|_| {},
     )?;
-    let decay = damp_to_rest(&mut scene, &p.rest, &[vec![below_first]], &|_, _| {})?;
+    let decay = damp_to_rest(&mut scene, &p.rest, &[vec![below_first]], &|_| {})?;
     let first_cracks = first_log.cracks.len() + decay.cracks.len();
     // "this does not lead to the propagation of a rupture": a first crack that spreads by
     // itself leaves nothing for the trials to show
@@ -152,7 +153,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let base = scene.clone();
     let mut trials = Vec::new();
     for (n, &offset) in p.offsets.iter().enumerate() {
-        (input.progress)(n as u64, p.offsets.len() as u64);
+        (input.progress)(Tick::units(n as u64, p.offsets.len() as u64).doing("trying offsets"));
         trials.push(trial(&base, p, offset, spacing)?);
     }
     let threshold = trials
@@ -289,7 +290,7 @@ fn trial(
     };
     weaken(&mut trial, &second);
     let t0 = trial.sim.time;
-    let log = run_cracking(&mut trial, &p.limits, &[], &[], &|_, _| {})?;
+    let log = run_cracking(&mut trial, &p.limits, &[], &[], &|_| {})?;
     let xs: Vec<f64> = log.cracks.iter().map(|c| c.x).collect();
     let left = xs.iter().copied().fold(second.x, f64::min);
     let right = xs.iter().copied().fold(p.first.x, f64::max);

@@ -23,7 +23,7 @@ use crate::analysis::rupture_front::{CrackPoint, LineFit, fit_line};
 use crate::stages::params::{ParamError, StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, dynamic_base};
 use crate::stages::shared::scene::{MODEL_TABLES, Scene, Tally};
-use crate::stages::{StageError, StageInput, StageKind, StageOutput};
+use crate::stages::{StageError, StageInput, StageKind, StageOutput, Tick};
 use crate::tables::summary::Figures;
 use crate::tables::waves::{Arrival, Measured, arrivals_table, wave_speeds_table};
 
@@ -140,6 +140,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: false,
     reads: MODEL_TABLES,
     writes: &["wave_speeds", "arrivals", "summary"],
+    figures: &["wave_arrivals"],
     fields: &[
         "source",
         "stations",
@@ -211,7 +212,7 @@ fn run(input: &StageInput) -> Result<StageOutput, StageError> {
     let mut arrivals = Vec::new();
     let mut tally = Tally::default();
     for (k, case) in CASES.iter().enumerate() {
-        (input.progress)(k as u64, CASES.len() as u64);
+        (input.progress)(Tick::units(k as u64, CASES.len() as u64).doing("wave cases"));
         let copy = prepared(&scene, p, *case, layout.source)?;
         let times = measure(copy, &layout, *case, p, steps, &mut tally)?;
         let points: Vec<CrackPoint> = layout

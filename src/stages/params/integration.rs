@@ -19,7 +19,8 @@ use crate::kernel::{Effects, GuardLimits, Integrator, SceneConfig};
 use crate::words::suggestion;
 
 /// The fields of the group, as pipeline files write them.
-pub const FIELDS: [&str; 7] = [
+pub const FIELDS: [&str; 8] = [
+    "frames",
     "dt",
     "dt_fraction",
     "integrator",
@@ -63,12 +64,24 @@ pub struct Integration {
         serialize_with = "keyed_guards"
     )]
     pub guards: Option<GuardParams>,
+    /// Record every element's state at intervals of simulated time (`frames: {every: 0.01}`):
+    /// the `frames` table, for ParaView (`edem-pipe export vtk`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames: Option<Frames>,
     /// The time step `dt_fraction` gives on the loaded model, s (set by the scene).
     #[serde(skip)]
     pub resolved_dt: OnceLock<f64>,
     /// The time step a plan estimates for `dt_fraction` (set by the plan).
     #[serde(skip)]
     pub planned_dt: OnceLock<f64>,
+}
+
+/// `frames: {every: S}`: a frame each S simulated seconds.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Frames {
+    /// Simulated seconds between frames.
+    pub every: f64,
 }
 
 /// Effects a stage may switch off: `false` drops it, `true` (or left out) keeps it.
@@ -307,6 +320,7 @@ impl Integration {
             (e, d) => e.or(d),
         };
         self.fidelity = self.fidelity.or(defaults.fidelity);
+        self.frames = self.frames.or(defaults.frames);
         self.guards = match (self.guards, defaults.guards) {
             (Some(g), Some(d)) => Some(g.or(d)),
             (g, d) => g.or(d),
@@ -327,6 +341,14 @@ impl Integration {
 
     /// Checks the values given (the pipeline's `defaults` are checked with this too).
     pub fn check(&self) -> Result<(), ParamError> {
+        if let Some(f) = self.frames
+            && !(f.every.is_finite() && f.every > 0.0)
+        {
+            return Err(ParamError::new(
+                "frames.every",
+                format!("frames.every = {} s must be finite and > 0", f.every),
+            ));
+        }
         if let Some(dt) = self.dt
             && !(dt.is_finite() && dt > 0.0)
         {

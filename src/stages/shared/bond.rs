@@ -47,6 +47,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: false,
     reads: &["elements", "divisions"],
     writes: &["elements", "divisions", "pore_springs", "summary"],
+    figures: &[],
     fields: &["alpha", "between_supports"],
     dynamic: false,
     parse: parse::<BondParams>,

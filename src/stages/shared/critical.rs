@@ -21,7 +21,7 @@ use super::scene::{Scene, Tally};
 use crate::kernel::{BreakEvent, Material};
 use crate::stages::params::{Integration, StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, dynamic_base};
-use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
+use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput, Tick};
 use crate::tables::events::cracks_table;
 use crate::tables::summary::Figures;
 
@@ -123,6 +123,7 @@ pub const KIND: StageKind = StageKind {
     names_upstream: false,
     reads: super::scene::MODEL_TABLES,
     writes: super::scene::state_tables_and!("cracks", "summary"),
+    figures: &["crack_map"],
     fields: &[
         "ramp_time",
         "cohesion_floor",
@@ -198,7 +199,13 @@ fn ramp_scene(
             .map_err(|e| StageError::new(format!("critical: {e}")))?;
         let breaks = scene.step()?;
         if k % 512 == 0 {
-            (input.progress)(offset + k, 2 * steps);
+            let phase = match lowered {
+                Lowered::Beta => "lowering beta",
+                Lowered::Cohesion => "lowering C",
+            };
+            let dt = integration.dt();
+            let tick = Tick::units(offset + k, 2 * steps);
+            (input.progress)(tick.at(phase, k as f64 * dt, steps as f64 * dt));
         }
         if breaks > 0 {
             // the critical value: the last one at which nothing had cracked

@@ -17,7 +17,7 @@ use super::scene::Scene;
 use super::support_motion::Drive;
 use crate::stages::params::{StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, check_speed, dynamic_base, num};
-use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput};
+use crate::stages::{ParamError, StageError, StageInput, StageKind, StageOutput, Tick};
 use crate::tables::events::ForceSeries;
 use crate::tables::summary::Figures;
 
@@ -138,6 +138,7 @@ const fn drive_kind(name: &'static str, run: crate::stages::RunFn) -> StageKind 
         names_upstream: false,
         reads: super::scene::MODEL_TABLES,
         writes: WRITES,
+        figures: &["forces", "rest_decay", "model_displacement"],
         fields: FIELDS,
         dynamic: true,
         parse: parse_dynamic::<DriveParams>,
@@ -229,13 +230,17 @@ fn drive(
         if k % every == 0 || k + 1 == steps {
             let sums: Vec<(f64, f64)> = watch.iter().map(|g| scene.sim.reaction(g)).collect();
             forces.push(scene.sim.time, scene.sim.step, &sums);
-            (input.progress)(k, 2 * steps);
+            (input.progress)(Tick::units(k, 2 * steps).at(
+                "moving the support",
+                k as f64 * dt,
+                steps as f64 * dt,
+            ));
         }
     }
     drive.set(&mut scene, 0.0);
     let (damp_step, damp_time) = (scene.sim.step, scene.sim.time);
-    let decay = damp_to_rest(&mut scene, &p.rest, &watch, &|d, t| {
-        (input.progress)(steps + d * steps / t.max(1), 2 * steps)
+    let decay = damp_to_rest(&mut scene, &p.rest, &watch, &|tick: Tick| {
+        (input.progress)(tick.within(steps, steps, 2 * steps))
     })?;
     for (k, row) in decay.reactions.iter().enumerate() {
         let t = decay.time[k];

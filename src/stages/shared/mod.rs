@@ -8,6 +8,7 @@ pub mod bond;
 pub mod critical;
 pub mod demand;
 pub mod drive;
+pub mod frames;
 pub mod random;
 pub mod rest;
 pub mod scene;

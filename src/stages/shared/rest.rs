@@ -4,7 +4,7 @@
 
 use super::scene::Scene;
 use crate::kernel::BreakEvent;
-use crate::stages::{ParamError, ProgressFn, StageError};
+use crate::stages::{ParamError, ProgressFn, StageError, Tick};
 use crate::tables::Table;
 use crate::tables::series::rest_decay_table;
 
@@ -97,7 +97,11 @@ pub fn damp_to_rest(
             decay
                 .reactions
                 .push(watch.iter().map(|g| scene.sim.reaction(g)).collect());
-            progress(k.min(max_steps), max_steps);
+            progress(Tick::units(k.min(max_steps), max_steps).at(
+                "damping to rest",
+                k as f64 * dt,
+                rest.max_time,
+            ));
             if k >= min_steps && speed < rest.speed {
                 break;
             }

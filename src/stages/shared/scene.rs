@@ -3,6 +3,7 @@
 //! (`kernel/guards.rs`), with its last good state for the diagnostic folder; and the energy
 //! ledger every stage keeps and reports with its numerical figures.
 
+use super::frames::FrameLog;
 use crate::kernel::{
     BreakCause, BreakEvent, Effects, Guard, GuardLimits, GuardTrip, SceneConfig, Simulation,
     Snapshot,
@@ -57,6 +58,8 @@ pub struct Scene {
     first_step: u64,
     /// The stability bound of the model as loaded, s.
     bound_at_load: f64,
+    /// The frames recorded, when the stage asks for them (`frames: {every: ..}`).
+    frames: Option<FrameLog>,
 }
 
 impl Scene {
@@ -166,6 +169,7 @@ impl Scene {
             ledger: config.energy_ledger,
             first_step: sim.step,
             bound_at_load: sim.stability().dt_max,
+            frames: integration.frames.map(|f| FrameLog::new(f.every, &sim)),
             sim,
         };
         if let Err(trip) = scene.guard.check(&scene.sim) {
@@ -194,7 +198,7 @@ impl Scene {
             params: &(),
             seed: 0,
             upstream,
-            progress: &|_, _| {},
+            progress: &|_| {},
         };
         let scene = Scene::load_checked(&input, &integration, "timestep", false)?;
         Ok((scene.sim.stability(), integration.dt()))
@@ -250,7 +254,14 @@ impl Scene {
     /// The model's state tables, to hand on.
     pub fn tables(&self) -> Vec<Table> {
         let groups: Vec<&str> = self.groups.iter().map(String::as_str).collect();
-        snapshot_tables(&self.sim.snapshot(), &groups)
+        let mut tables = snapshot_tables(&self.sim.snapshot(), &groups);
+        tables.extend(self.frames_table());
+        tables
+    }
+
+    /// The `frames` table, when the stage records frames.
+    pub fn frames_table(&self) -> Option<Table> {
+        self.frames.as_ref().map(FrameLog::table)
     }
 
     /// One step, then the guards when it is their time; a stage they stop fails with their
@@ -259,6 +270,9 @@ impl Scene {
         let report = self.sim.step();
         if let Err(trip) = self.guard.after_step(&self.sim) {
             return Err(self.stopped(trip));
+        }
+        if let Some(frames) = &mut self.frames {
+            frames.after_step(&self.sim);
         }
         if self.sim.step.is_multiple_of(self.guard.limits.every) {
             self.note_balance();
