@@ -18,10 +18,12 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-use super::executor::{StageReport, Status, load_tables, pictures, read_manifest};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+use super::executor::{StageReport, Status, pictures, read_manifest};
 use super::spec::Pipeline;
 use crate::tables::summary::{Value as Figure, value};
-use crate::tables::{Table, hex, unit_of};
+use crate::tables::{Table, UNIT_KEY, hex, read_parquet, unit_of};
 
 /// One stage as the page shows it.
 pub struct StagePage {
@@ -127,23 +129,44 @@ fn summary_rows(
         .collect()
 }
 
-fn table_list(tables: &[Table]) -> Vec<(String, usize, Vec<String>)> {
-    tables
-        .iter()
-        .map(|t| {
-            let columns = t
-                .batch
-                .schema()
-                .fields()
-                .iter()
-                .map(|f| match unit_of(&t.batch, f.name()).as_deref() {
-                    Some(u) if !u.is_empty() => format!("{} [{u}]", f.name()),
-                    _ => f.name().clone(),
-                })
-                .collect();
-            (t.name.clone(), t.batch.num_rows(), columns)
-        })
-        .collect()
+/// An object's tables from their Parquet footers alone (names, rows, columns with units): a
+/// `frames` table of millions of rows costs no more than a summary.
+fn table_list(dir: &Path) -> io::Result<Vec<(String, usize, Vec<String>)>> {
+    let mut names: Vec<String> = fs::read_dir(dir)?
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".parquet"))
+        .collect();
+    names.sort();
+    let mut out = Vec::new();
+    for name in names {
+        let file = fs::File::open(dir.join(&name))?;
+        let reader = ParquetRecordBatchReaderBuilder::try_new(file).map_err(io::Error::other)?;
+        let rows = reader.metadata().file_metadata().num_rows().max(0) as usize;
+        let columns = reader
+            .schema()
+            .fields()
+            .iter()
+            .map(|f| match f.metadata().get(UNIT_KEY) {
+                Some(u) if !u.is_empty() => format!("{} [{u}]", f.name()),
+                _ => f.name().clone(),
+            })
+            .collect();
+        out.push((name.trim_end_matches(".parquet").to_string(), rows, columns));
+    }
+    Ok(out)
+}
+
+/// The tables the page reads whole: the summary, and a report's cases.
+fn small_tables(dir: &Path) -> io::Result<Vec<Table>> {
+    let mut out = Vec::new();
+    for name in ["summary", "cases"] {
+        let path = dir.join(format!("{name}.parquet"));
+        if path.is_file() {
+            out.push(Table::new(name, read_parquet(&path)?));
+        }
+    }
+    Ok(out)
 }
 
 fn figure_list(dir: &Path, folder: &str) -> (Vec<[String; 4]>, Vec<String>) {
@@ -210,9 +233,9 @@ pub fn gather(
         };
         let folder = stage.results_path().to_string_lossy().replace('\\', "/");
         let dir = objects.iter().find(|(n, _)| n == &r.stage).map(|(_, d)| d);
-        let (manifest, tables) = match dir {
-            Some(d) => (read_manifest(d).ok(), load_tables(d)?),
-            None => (None, Vec::new()),
+        let (manifest, tables, listed) = match dir {
+            Some(d) => (read_manifest(d).ok(), small_tables(d)?, table_list(d)?),
+            None => (None, Vec::new(), Vec::new()),
         };
         let summary = summary_rows((stage.kind.name, &stage.name), &tables, manifest.as_ref());
         for row in summary.iter().filter(|row| !row[4].is_empty()) {
@@ -236,7 +259,7 @@ pub fn gather(
             folder,
             manifest,
             summary,
-            tables: table_list(&tables),
+            tables: listed,
             figures,
             missing,
         });
