@@ -264,6 +264,16 @@ fn equalise(x: &mut (f64, f64), y: &mut (f64, f64), w: f64, h: f64) {
     }
 }
 
+/// Tick labels to ask plotters for: on a log axis of less than a decade and a half, enough
+/// for it to label 2, 3, ... 9 between the powers of ten (it labels only those otherwise).
+fn labels((lo, hi): (f64, f64), log: bool) -> usize {
+    if log && lo > 0.0 && (hi / lo).log10() < 1.5 {
+        20
+    } else {
+        7
+    }
+}
+
 /// A tick at zero up to rounding (1e-17 on an axis of 0.1) reads as zero.
 fn snap(v: f64, (lo, hi): (f64, f64)) -> f64 {
     if v.abs() <= 1e-9 * (hi - lo).abs() {
@@ -369,8 +379,8 @@ where
         .configure_mesh()
         .x_desc(panel.x.label.as_str())
         .y_desc(panel.y.label.as_str())
-        .x_labels(7)
-        .y_labels(7)
+        .x_labels(labels(xr, panel.x.log))
+        .y_labels(labels(yr, panel.y.log))
         .x_label_formatter(&|v| tick(snap(*v, xr)))
         .y_label_formatter(&|v| tick(snap(*v, yr)))
         .light_line_style(RGBColor(238, 238, 238))

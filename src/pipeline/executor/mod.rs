@@ -30,7 +30,7 @@ use super::store::Store;
 use board::Board;
 
 pub use links::check_owner;
-pub use object::{Done, Made, StageFailure, load_tables, read_manifest};
+pub use object::{Done, Made, StageFailure, load_tables, read_manifest, table_files};
 
 /// How to run.
 #[derive(Clone, Debug)]

@@ -325,15 +325,20 @@ pub fn read_manifest(dir: &Path) -> io::Result<Value> {
     serde_json::from_str(&text).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))
 }
 
-/// Every table of an object.
-pub fn load_tables(dir: &Path) -> io::Result<Vec<Table>> {
+/// The Parquet files of an object, by name.
+pub fn table_files(dir: &Path) -> io::Result<Vec<String>> {
     let mut names: Vec<String> = fs::read_dir(dir)?
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".parquet"))
         .collect();
     names.sort();
-    names
+    Ok(names)
+}
+
+/// Every table of an object.
+pub fn load_tables(dir: &Path) -> io::Result<Vec<Table>> {
+    table_files(dir)?
         .into_iter()
         .map(|n| {
             Ok(Table::new(

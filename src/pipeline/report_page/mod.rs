@@ -20,7 +20,7 @@ use sha2::{Digest, Sha256};
 
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
-use super::executor::{StageReport, Status, pictures, read_manifest};
+use super::executor::{StageReport, Status, pictures, read_manifest, table_files};
 use super::spec::Pipeline;
 use crate::tables::summary::{Value as Figure, value};
 use crate::tables::{Table, UNIT_KEY, hex, read_parquet, unit_of};
@@ -132,14 +132,8 @@ fn summary_rows(
 /// An object's tables from their Parquet footers alone (names, rows, columns with units): a
 /// `frames` table of millions of rows costs no more than a summary.
 fn table_list(dir: &Path) -> io::Result<Vec<(String, usize, Vec<String>)>> {
-    let mut names: Vec<String> = fs::read_dir(dir)?
-        .filter_map(|e| e.ok())
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".parquet"))
-        .collect();
-    names.sort();
     let mut out = Vec::new();
-    for name in names {
+    for name in table_files(dir)? {
         let file = fs::File::open(dir.join(&name))?;
         let reader = ParquetRecordBatchReaderBuilder::try_new(file).map_err(io::Error::other)?;
         let rows = reader.metadata().file_metadata().num_rows().max(0) as usize;

@@ -59,7 +59,7 @@ fn event_sizes(input: &Input) -> Result<Option<Figure>, String> {
             .map(|s| (s as f64, (s as f64).powf(-b) / z))
             .collect();
         let pm = if error.is_finite() {
-            format!(" +- {error:.2}")
+            format!(" ± {error:.2}")
         } else {
             String::new()
         };
