@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{CliError, load, results_dir, stage_names};
-use crate::pipeline::executor::{self, Status, load_tables};
+use super::{CliError, cached_dirs, load, results_dir, stage_names};
+use crate::pipeline::executor::{load_tables, pictures};
 use crate::pipeline::vtk::{Model, export};
 use crate::tables::Table;
 
@@ -36,14 +36,8 @@ pub fn vtk(
         .iter()
         .position(|x| x.name == names[0])
         .expect("named");
-    let reports = executor::plan(p, &loaded.dag, &loaded.store, &[])?;
-    let dir_of = |name: &str| {
-        reports
-            .iter()
-            .find(|r| r.stage == name && matches!(r.status, Status::Cached))
-            .map(|r| loaded.store.object_dir(&r.key))
-    };
-    let Some(dir) = dir_of(&names[0]) else {
+    let dirs = cached_dirs(&loaded)?;
+    let Some(dir) = &dirs[s] else {
         return Err(CliError::Usage(format!(
             "export vtk {}: the stage is not in the cache; run it first: edem-pipe run {} --only '{}'",
             names[0],
@@ -51,19 +45,16 @@ pub fn vtk(
             names[0]
         )));
     };
-    let read = |d: &Path| {
-        load_tables(d).map_err(|error| CliError::Io {
-            path: d.display().to_string(),
-            error,
-        })
+    let io = |error| CliError::Io {
+        path: dir.display().to_string(),
+        error,
     };
-    let own = read(&dir)?;
-    let mut upstream: Vec<Table> = Vec::new();
-    for &u in &loaded.dag.upstream[s] {
-        if let Some(d) = dir_of(&p.stages[u].name) {
-            upstream.extend(read(&d)?);
-        }
-    }
+    let own = load_tables(dir).map_err(io)?;
+    let upstream: Vec<Table> = pictures::upstream_tables(p, &loaded.dag, s, &dirs)
+        .map_err(io)?
+        .into_iter()
+        .flat_map(|(_, t)| t)
+        .collect();
     let find = |tables: &[Table], n: &str| tables.iter().find(|t| t.name == n).cloned();
     let frames = find(&own, "frames");
     let Some(elements) = find(&own, "elements").or_else(|| find(&upstream, "elements")) else {

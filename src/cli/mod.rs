@@ -245,6 +245,24 @@ pub fn stage_names(
     Ok(out)
 }
 
+/// The object folder of each stage of a loaded pipeline that the cache has, by stage index.
+pub fn cached_dirs(loaded: &Loaded) -> Result<Vec<Option<std::path::PathBuf>>, CliError> {
+    let p = &loaded.pipeline;
+    let reports = crate::pipeline::executor::plan(p, &loaded.dag, &loaded.store, &[])?;
+    Ok(p.stages
+        .iter()
+        .map(|s| {
+            reports
+                .iter()
+                .find(|r| {
+                    r.stage == s.name
+                        && matches!(r.status, crate::pipeline::executor::Status::Cached)
+                })
+                .map(|r| loaded.store.object_dir(&r.key))
+        })
+        .collect())
+}
+
 /// The threads to use: as given, else every core.
 fn threads(t: Option<usize>) -> usize {
     t.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))

@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{CliError, load, stage_names};
-use crate::pipeline::executor::{self, Status, pictures};
+use super::{CliError, cached_dirs, load, stage_names};
+use crate::pipeline::executor::pictures;
 use crate::words::suggestion;
 
 /// Redraws; returns what it wrote, a line per file.
@@ -36,17 +36,7 @@ pub fn plot(
             out.display()
         )));
     }
-    let reports = executor::plan(p, &loaded.dag, &loaded.store, &[])?;
-    let dirs: Vec<Option<PathBuf>> = p
-        .stages
-        .iter()
-        .map(|s| {
-            reports
-                .iter()
-                .find(|r| r.stage == s.name && matches!(r.status, Status::Cached))
-                .map(|r| loaded.store.object_dir(&r.key))
-        })
-        .collect();
+    let dirs = cached_dirs(&loaded)?;
     let mut lines = Vec::new();
     for name in &names {
         let s = p

@@ -44,7 +44,8 @@ pub struct Run {
     pub dt: Option<f64>,
     /// Its integrator.
     pub integrator: Option<String>,
-    /// Wall seconds.
+    /// Wall seconds (NaN where the manifest records none: written as null, shown as `-`,
+    /// off the Pareto front and the plot).
     pub wall: f64,
     /// CPU seconds.
     pub cpu: Option<f64>,
@@ -464,7 +465,8 @@ fn panels(study: &Study) -> Vec<Panel> {
         .filter_map(|case| {
             let h = case.headline.as_ref()?;
             let mut series: Vec<Series> = Vec::new();
-            for r in &case.runs {
+            // a run whose manifest records no wall time has no place on a log axis of it
+            for r in case.runs.iter().filter(|r| r.wall.is_finite()) {
                 let Some(e) = case.error(r, h) else { continue };
                 match series.iter_mut().find(|s| s.label == r.family) {
                     Some(s) => s.points.push((r.wall, e)),

@@ -35,6 +35,12 @@ fn cause_code(cause: &str) -> u8 {
     }
 }
 
+/// The cause codes of a table's `cause` column.
+fn causes(c: &Columns) -> io::Result<Vec<u8>> {
+    let words = c.strings("cause").map_err(io_err)?;
+    Ok(words.iter().map(|w| cause_code(w)).collect())
+}
+
 /// One frame's element state.
 struct Frame {
     time: f64,
@@ -154,193 +160,244 @@ fn file(comment: &str, piece: &str, body: &str) -> String {
     )
 }
 
+/// The elements' properties that do not change from frame to frame.
+struct Statics {
+    radius: Vec<f64>,
+    division: Vec<u32>,
+    support: Vec<u8>,
+    group: Vec<usize>,
+    group_names: Vec<String>,
+}
+
+impl Statics {
+    fn of(t: &Table) -> io::Result<Statics> {
+        let e = Columns(&t.batch);
+        let groups = e.strings("element_group").map_err(io_err)?;
+        let mut group_names: Vec<String> = groups.clone();
+        group_names.sort();
+        group_names.dedup();
+        Ok(Statics {
+            radius: e.f64s("radius").map_err(io_err)?,
+            division: e.u32s("division").map_err(io_err)?,
+            support: e
+                .strings("motion")
+                .map_err(io_err)?
+                .iter()
+                .map(|m| u8::from(m != "free"))
+                .collect(),
+            group: groups
+                .iter()
+                .map(|g| group_names.iter().position(|n| n == g).unwrap_or(0))
+                .collect(),
+            group_names,
+        })
+    }
+}
+
+/// The pore springs: their elements, and state and cause as the export starts from.
+struct Springs {
+    i: Vec<u32>,
+    j: Vec<u32>,
+    state: Vec<u8>,
+    cause: Vec<u8>,
+}
+
+impl Springs {
+    fn of(t: &Table) -> io::Result<Springs> {
+        let c = Columns(&t.batch);
+        Ok(Springs {
+            i: c.u32s("i").map_err(io_err)?,
+            j: c.u32s("j").map_err(io_err)?,
+            state: c
+                .strings("state")
+                .map_err(io_err)?
+                .iter()
+                .map(|s| u8::from(s != "intact"))
+                .collect(),
+            cause: causes(&c)?,
+        })
+    }
+}
+
+/// The stage's cracks.
+struct Cracks {
+    time: Vec<f64>,
+    step: Vec<u64>,
+    spring: Vec<u32>,
+    x: Vec<f64>,
+    z: Vec<f64>,
+    cause: Vec<u8>,
+}
+
+impl Cracks {
+    fn of(t: &Table) -> io::Result<Cracks> {
+        let c = Columns(&t.batch);
+        Ok(Cracks {
+            time: c.f64s("time_s").map_err(io_err)?,
+            step: c.u64s("step").map_err(io_err)?,
+            spring: c.u32s("pore_spring").map_err(io_err)?,
+            x: c.f64s("x_m").map_err(io_err)?,
+            z: c.f64s("z_m").map_err(io_err)?,
+            cause: causes(&c)?,
+        })
+    }
+
+    /// The cracks up to a frame's step (every crack for the end state, `all`).
+    fn so_far(&self, f: &Frame, all: bool) -> Vec<usize> {
+        (0..self.time.len())
+            .filter(|&c| all || self.step[c] <= f.step)
+            .collect()
+    }
+}
+
+/// The `Piece` attributes of a file of `points` points, `verts` vertices and `lines` lines.
+fn piece(points: usize, verts: usize, lines: usize) -> String {
+    format!(
+        "NumberOfPoints=\"{points}\" NumberOfVerts=\"{verts}\" NumberOfLines=\"{lines}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\""
+    )
+}
+
+fn elements_body(f: &Frame, e: &Statics) -> (String, String) {
+    let n = e.radius.len();
+    let mut body = String::new();
+    points(&mut body, f.x.iter().copied().zip(f.z.iter().copied()));
+    body.push_str("<PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
+    array(&mut body, "UInt32", "id", 1, 0..n as u32);
+    array(
+        &mut body,
+        "Float64",
+        "radius",
+        1,
+        e.radius.iter().map(|r| format!("{r:e}")),
+    );
+    let velocity = (0..n).map(|i| format!("{:e} {:e} 0", f.vx[i], f.vz[i]));
+    array(&mut body, "Float64", "velocity", 3, velocity);
+    array(
+        &mut body,
+        "Float64",
+        "omega",
+        1,
+        f.omega.iter().map(|w| format!("{w:e}")),
+    );
+    array(&mut body, "UInt32", "division", 1, e.division.iter());
+    array(&mut body, "UInt8", "support", 1, e.support.iter());
+    array(&mut body, "UInt32", "group", 1, e.group.iter());
+    body.push_str("</PointData>\n");
+    cells(&mut body, "Verts", &(0..n as u32).collect::<Vec<_>>(), 1);
+    (piece(n, n, 0), body)
+}
+
+/// The pore springs at a frame: cracked where a crack of the stage came by its step.
+fn springs_body(f: &Frame, s: &Springs, cracks: Option<&Cracks>, all: bool) -> (String, String) {
+    let (mut state, mut cause) = (s.state.clone(), s.cause.clone());
+    if let Some(c) = cracks {
+        for k in c.so_far(f, all) {
+            let p = c.spring[k] as usize;
+            if p < state.len() {
+                state[p] = 1;
+                cause[p] = c.cause[k];
+            }
+        }
+    }
+    let mut body = String::new();
+    points(&mut body, f.x.iter().copied().zip(f.z.iter().copied()));
+    let connectivity: Vec<u32> = s.i.iter().zip(&s.j).flat_map(|(a, b)| [*a, *b]).collect();
+    cells(&mut body, "Lines", &connectivity, 2);
+    body.push_str("<CellData Scalars=\"state\">\n");
+    array(&mut body, "UInt8", "state", 1, state.iter());
+    array(&mut body, "UInt8", "cause", 1, cause.iter());
+    body.push_str("</CellData>\n");
+    (piece(f.x.len(), 0, s.i.len()), body)
+}
+
+fn cracks_body(f: &Frame, c: &Cracks, all: bool) -> (String, String) {
+    let so_far = c.so_far(f, all);
+    let mut body = String::new();
+    points(&mut body, so_far.iter().map(|&k| (c.x[k], c.z[k])));
+    body.push_str("<PointData Scalars=\"cause\">\n");
+    array(
+        &mut body,
+        "Float64",
+        "time_s",
+        1,
+        so_far.iter().map(|&k| format!("{:e}", c.time[k])),
+    );
+    array(
+        &mut body,
+        "UInt8",
+        "cause",
+        1,
+        so_far.iter().map(|&k| c.cause[k]),
+    );
+    body.push_str("</PointData>\n");
+    cells(
+        &mut body,
+        "Verts",
+        &(0..so_far.len() as u32).collect::<Vec<_>>(),
+        1,
+    );
+    (piece(so_far.len(), so_far.len(), 0), body)
+}
+
 /// Writes the export of `m` into `dir`, every `every`th frame; returns the .pvd's path.
 pub fn export(m: &Model, dir: &Path, name: &str, every: usize) -> io::Result<PathBuf> {
     fs::create_dir_all(dir)?;
-    let e = Columns(&m.elements.batch);
-    let radius = e.f64s("radius").map_err(io_err)?;
-    let division = e.u32s("division").map_err(io_err)?;
-    let groups = e.strings("element_group").map_err(io_err)?;
-    let motion = e.strings("motion").map_err(io_err)?;
-    let mut group_names: Vec<String> = groups.clone();
-    group_names.sort();
-    group_names.dedup();
-    let group_code: Vec<usize> = groups
-        .iter()
-        .map(|g| group_names.iter().position(|n| n == g).unwrap_or(0))
-        .collect();
-    let springs = match m.pore_springs {
-        Some(t) => {
-            let c = Columns(&t.batch);
-            let (i, j) = (c.u32s("i").map_err(io_err)?, c.u32s("j").map_err(io_err)?);
-            let state = c.strings("state").map_err(io_err)?;
-            let cause = c.strings("cause").map_err(io_err)?;
-            Some((i, j, state, cause))
-        }
-        None => None,
-    };
-    let cracks = match m.cracks {
-        Some(t) => {
-            let c = Columns(&t.batch);
-            Some((
-                c.f64s("time_s").map_err(io_err)?,
-                c.u64s("step").map_err(io_err)?,
-                c.u32s("pore_spring").map_err(io_err)?,
-                c.f64s("x_m").map_err(io_err)?,
-                c.f64s("z_m").map_err(io_err)?,
-                c.strings("cause").map_err(io_err)?,
-            ))
-        }
-        None => None,
-    };
+    let statics = Statics::of(m.elements)?;
+    let springs = m.pore_springs.map(Springs::of).transpose()?;
+    let cracks = m.cracks.map(Cracks::of).transpose()?;
     let frames = frames_of(m)?;
     // without frames the one set shows the end: every crack
     let all = m.frames.is_none();
-    let n = radius.len();
-    if frames.iter().any(|f| f.x.len() != n) {
+    if frames.iter().any(|f| f.x.len() != statics.radius.len()) {
         return Err(io_err(
             "the frames hold another number of elements than the model",
         ));
     }
-    let comment = format!(
-        "edem-pipe export of {name}; group: {}; cause: {}",
-        group_names
+    let listed = |names: &[String]| {
+        names
             .iter()
             .enumerate()
             .map(|(k, g)| format!("{k} {g}"))
             .collect::<Vec<_>>()
-            .join(", "),
-        CAUSES
-            .iter()
-            .enumerate()
-            .map(|(k, c)| format!("{k} {c}"))
-            .collect::<Vec<_>>()
             .join(", ")
+    };
+    let causes: Vec<String> = CAUSES.iter().map(|c| c.to_string()).collect();
+    let comment = format!(
+        "edem-pipe export of {name}; group: {}; cause: {}",
+        listed(&statics.group_names),
+        listed(&causes)
     );
     let mut datasets = String::new();
+    let mut write = |f: &Frame, part: usize, file_name: String, (piece, body): (String, String)| {
+        fs::write(dir.join(&file_name), file(&comment, &piece, &body))?;
+        let _ = writeln!(
+            datasets,
+            "<DataSet timestep=\"{:e}\" group=\"\" part=\"{part}\" file=\"{file_name}\"/>",
+            f.time
+        );
+        io::Result::Ok(())
+    };
     for (k, f) in frames
         .iter()
         .enumerate()
         .filter(|(k, _)| k % every.max(1) == 0)
     {
-        let xz = || f.x.iter().copied().zip(f.z.iter().copied());
-        // elements
-        let mut body = String::new();
-        points(&mut body, xz());
-        body.push_str("<PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
-        array(&mut body, "UInt32", "id", 1, 0..n as u32);
-        array(
-            &mut body,
-            "Float64",
-            "radius",
-            1,
-            radius.iter().map(|r| format!("{r:e}")),
-        );
-        array(
-            &mut body,
-            "Float64",
-            "velocity",
-            3,
-            (0..n).map(|i| format!("{:e} {:e} 0", f.vx[i], f.vz[i])),
-        );
-        array(
-            &mut body,
-            "Float64",
-            "omega",
-            1,
-            f.omega.iter().map(|w| format!("{w:e}")),
-        );
-        array(&mut body, "UInt32", "division", 1, division.iter());
-        array(
-            &mut body,
-            "UInt8",
-            "support",
-            1,
-            motion.iter().map(|m| u8::from(m != "free")),
-        );
-        array(&mut body, "UInt32", "group", 1, group_code.iter());
-        body.push_str("</PointData>\n");
-        let verts: Vec<u32> = (0..n as u32).collect();
-        cells(&mut body, "Verts", &verts, 1);
-        let piece = format!(
-            "NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\""
-        );
-        let elements = format!("elements_{k:04}.vtp");
-        fs::write(dir.join(&elements), file(&comment, &piece, &body))?;
-        let _ = writeln!(
-            datasets,
-            "<DataSet timestep=\"{:e}\" group=\"\" part=\"0\" file=\"{elements}\"/>",
-            f.time
-        );
-        // pore springs, their state at this frame's step
-        if let Some((i, j, state, cause)) = &springs {
-            let mut now_state: Vec<u8> = state.iter().map(|s| u8::from(s != "intact")).collect();
-            let mut now_cause: Vec<u8> = cause.iter().map(|c| cause_code(c)).collect();
-            if let Some((_, step, spring, _, _, why)) = &cracks {
-                for c in 0..step.len() {
-                    let p = spring[c] as usize;
-                    if (all || step[c] <= f.step) && p < now_state.len() {
-                        now_state[p] = 1;
-                        now_cause[p] = cause_code(&why[c]);
-                    }
-                }
-            }
-            let mut body = String::new();
-            points(&mut body, xz());
-            let connectivity: Vec<u32> = i.iter().zip(j).flat_map(|(a, b)| [*a, *b]).collect();
-            cells(&mut body, "Lines", &connectivity, 2);
-            body.push_str("<CellData Scalars=\"state\">\n");
-            array(&mut body, "UInt8", "state", 1, now_state.iter());
-            array(&mut body, "UInt8", "cause", 1, now_cause.iter());
-            body.push_str("</CellData>\n");
-            let lines = i.len();
-            let piece = format!(
-                "NumberOfPoints=\"{n}\" NumberOfVerts=\"0\" NumberOfLines=\"{lines}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\""
-            );
-            let springs_file = format!("pore_springs_{k:04}.vtp");
-            fs::write(dir.join(&springs_file), file(&comment, &piece, &body))?;
-            let _ = writeln!(
-                datasets,
-                "<DataSet timestep=\"{:e}\" group=\"\" part=\"1\" file=\"{springs_file}\"/>",
-                f.time
-            );
+        write(
+            f,
+            0,
+            format!("elements_{k:04}.vtp"),
+            elements_body(f, &statics),
+        )?;
+        if let Some(s) = &springs {
+            write(
+                f,
+                1,
+                format!("pore_springs_{k:04}.vtp"),
+                springs_body(f, s, cracks.as_ref(), all),
+            )?;
         }
-        // cracks so far
-        if let Some((time, step, _, x, z, why)) = &cracks {
-            let so_far: Vec<usize> = (0..time.len())
-                .filter(|&c| all || step[c] <= f.step)
-                .collect();
-            let mut body = String::new();
-            points(&mut body, so_far.iter().map(|&c| (x[c], z[c])));
-            body.push_str("<PointData Scalars=\"cause\">\n");
-            array(
-                &mut body,
-                "Float64",
-                "time_s",
-                1,
-                so_far.iter().map(|&c| format!("{:e}", time[c])),
-            );
-            array(
-                &mut body,
-                "UInt8",
-                "cause",
-                1,
-                so_far.iter().map(|&c| cause_code(&why[c])),
-            );
-            body.push_str("</PointData>\n");
-            let verts: Vec<u32> = (0..so_far.len() as u32).collect();
-            cells(&mut body, "Verts", &verts, 1);
-            let count = so_far.len();
-            let piece = format!(
-                "NumberOfPoints=\"{count}\" NumberOfVerts=\"{count}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\""
-            );
-            let cracks_file = format!("cracks_{k:04}.vtp");
-            fs::write(dir.join(&cracks_file), file(&comment, &piece, &body))?;
-            let _ = writeln!(
-                datasets,
-                "<DataSet timestep=\"{:e}\" group=\"\" part=\"2\" file=\"{cracks_file}\"/>",
-                f.time
-            );
+        if let Some(c) = &cracks {
+            write(f, 2, format!("cracks_{k:04}.vtp"), cracks_body(f, c, all))?;
         }
     }
     let pvd = dir.join(format!("{name}.pvd"));

@@ -177,6 +177,16 @@ pub fn register_font() -> Result<(), String> {
 const PANEL: (u32, u32) = (720, 500);
 
 impl Figure {
+    /// A figure of one panel.
+    pub fn one(name: &str, title: String, panel: Panel) -> Figure {
+        Figure {
+            name: name.to_string(),
+            title,
+            panels: vec![panel],
+            columns: 1,
+        }
+    }
+
     /// Its size in pixels.
     pub fn size(&self) -> (u32, u32) {
         let columns = self.columns.clamp(1, self.panels.len().max(1));

@@ -69,11 +69,10 @@ fn event_sizes(input: &Input) -> Result<Option<Figure>, String> {
             Mark::Line(law),
         ));
     }
-    Ok(Some(Figure {
-        name: "event_sizes".into(),
-        title: format!("{}: sizes of the crack events", input.stage),
-        columns: 1,
-        panels: vec![Panel {
+    Ok(Some(Figure::one(
+        "event_sizes",
+        format!("{}: sizes of the crack events", input.stage),
+        Panel {
             title: format!(
                 "{}: crack events (cracks closer than {window} s in time)",
                 input.stage
@@ -82,8 +81,8 @@ fn event_sizes(input: &Input) -> Result<Option<Figure>, String> {
             y: Axis::log("share of events"),
             layers,
             equal_aspect: false,
-        }],
-    }))
+        },
+    )))
 }
 
 const BINS: usize = 24;
@@ -131,11 +130,10 @@ fn radii(input: &Input) -> Result<Option<Figure>, String> {
         .map(|k| lo + (hi - lo) * k as f64 / 100.0)
         .map(|x| (x, n * width * pdf(x)))
         .collect();
-    Ok(Some(Figure {
-        name: "radii".into(),
-        title: format!("{}: radii of the inner elements", input.stage),
-        columns: 1,
-        panels: vec![Panel {
+    Ok(Some(Figure::one(
+        "radii",
+        format!("{}: radii of the inner elements", input.stage),
+        Panel {
             title: format!("{}: {} inner elements", input.stage, r.len()),
             x: Axis::linear("radius, m"),
             y: Axis::linear("elements per bin"),
@@ -148,6 +146,6 @@ fn radii(input: &Input) -> Result<Option<Figure>, String> {
                 ),
             ],
             equal_aspect: false,
-        }],
-    }))
+        },
+    )))
 }

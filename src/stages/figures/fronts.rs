@@ -80,18 +80,17 @@ fn rupture_front(input: &Input) -> Result<Option<Figure>, String> {
         let colour = if k == 0 { BLACK_INK } else { 1 };
         layers.push(Layer::new(label, colour, Mark::Line(ends)));
     }
-    Ok(Some(Figure {
-        name: "rupture_front".into(),
-        title: format!("{}: rupture front against time", input.stage),
-        columns: 1,
-        panels: vec![Panel {
+    Ok(Some(Figure::one(
+        "rupture_front",
+        format!("{}: rupture front against time", input.stage),
+        Panel {
             title: format!("{}: rupture front", input.stage),
             x: Axis::linear(label(t, "time_since_incitation_s", "time since incitation")),
             y: Axis::linear(label(t, "distance_m", "distance from the incitation")),
             layers,
             equal_aspect: false,
-        }],
-    }))
+        },
+    )))
 }
 
 fn collected_fronts(input: &Input) -> Result<Option<Figure>, String> {
@@ -164,11 +163,10 @@ fn wave_arrivals(input: &Input) -> Result<Option<Figure>, String> {
             .unwrap_or_default();
         layers.push(Layer::new(format!("{c}{speed}"), k, Mark::Line(points)));
     }
-    Ok(Some(Figure {
-        name: "wave_arrivals".into(),
-        title: format!("{}: wave arrivals at the stations", input.stage),
-        columns: 1,
-        panels: vec![Panel {
+    Ok(Some(Figure::one(
+        "wave_arrivals",
+        format!("{}: wave arrivals at the stations", input.stage),
+        Panel {
             title: format!("{}: arrivals", input.stage),
             x: Axis::linear(label(t, "distance_m", "distance from the driven end")),
             y: Axis::linear(label(
@@ -178,6 +176,6 @@ fn wave_arrivals(input: &Input) -> Result<Option<Figure>, String> {
             )),
             layers,
             equal_aspect: false,
-        }],
-    }))
+        },
+    )))
 }

@@ -150,18 +150,17 @@ fn single(
         .zip(f64s(t, columns.1)?)
         .collect();
     let y = label(t, columns.1, what.1);
-    Ok(Some(Figure {
-        name: name.into(),
-        title: format!("{}: {}", input.stage, what.0),
-        columns: 1,
-        panels: vec![Panel {
+    Ok(Some(Figure::one(
+        name,
+        format!("{}: {}", input.stage, what.0),
+        Panel {
             title: format!("{}: {}", input.stage, what.0),
             x: Axis::linear(label(t, columns.0, "time")),
             y: if log_y { Axis::log(y) } else { Axis::linear(y) },
             layers: vec![Layer::new(what.1, 0, Mark::Line(points)).unlabelled()],
             equal_aspect: false,
-        }],
-    }))
+        },
+    )))
 }
 
 fn area(input: &Input) -> Result<Option<Figure>, String> {
@@ -215,11 +214,10 @@ fn crack_counts(input: &Input) -> Result<Option<Figure>, String> {
         .zip(&counts)
         .map(|(&s, &c)| (s, s + width, c as f64))
         .collect();
-    Ok(Some(Figure {
-        name: "crack_counts".into(),
-        title: format!("{}: cracks per time bin", input.stage),
-        columns: 1,
-        panels: vec![Panel {
+    Ok(Some(Figure::one(
+        "crack_counts",
+        format!("{}: cracks per time bin", input.stage),
+        Panel {
             title: format!("{}: cracks per {:.3} s", input.stage, width),
             x: Axis::linear(label(
                 t,
@@ -229,8 +227,8 @@ fn crack_counts(input: &Input) -> Result<Option<Figure>, String> {
             y: Axis::linear("cracks in the bin"),
             layers: vec![Layer::new("cracks", 0, Mark::Bars(bars)).unlabelled()],
             equal_aspect: false,
-        }],
-    }))
+        },
+    )))
 }
 
 fn histories(input: &Input) -> Result<Option<Figure>, String> {
@@ -245,11 +243,10 @@ fn histories(input: &Input) -> Result<Option<Figure>, String> {
     if names.is_empty() {
         return Ok(None);
     }
-    Ok(Some(Figure {
-        name: "histories".into(),
-        title: format!("{}: displacement of each watched line", input.stage),
-        columns: 1,
-        panels: vec![Panel {
+    Ok(Some(Figure::one(
+        "histories",
+        format!("{}: displacement of each watched line", input.stage),
+        Panel {
             title: format!("{}: horizontal displacement of each line", input.stage),
             x: Axis::linear(label(t, "time_s", "time")),
             y: Axis::linear(label(t, &names[0], "horizontal displacement")),
@@ -257,8 +254,8 @@ fn histories(input: &Input) -> Result<Option<Figure>, String> {
                 c.trim_end_matches("_ux_m").to_string()
             })?,
             equal_aspect: false,
-        }],
-    }))
+        },
+    )))
 }
 
 fn trials(input: &Input) -> Result<Option<Figure>, String> {
@@ -276,11 +273,10 @@ fn trials(input: &Input) -> Result<Option<Figure>, String> {
             .map(|k| (offset[k] as f64, cracks[k] as f64))
             .collect()
     };
-    Ok(Some(Figure {
-        name: "trials".into(),
-        title: format!("{}: the second crack's trials", input.stage),
-        columns: 1,
-        panels: vec![Panel {
+    Ok(Some(Figure::one(
+        "trials",
+        format!("{}: the second crack's trials", input.stage),
+        Panel {
             title: format!("{}: cracks of each trial", input.stage),
             x: Axis::linear("offset of the second crack from the first, elements"),
             y: Axis::linear("cracks"),
@@ -289,6 +285,6 @@ fn trials(input: &Input) -> Result<Option<Figure>, String> {
                 Layer::new("did not propagate", 0, Mark::Points(pick(false), 6)),
             ],
             equal_aspect: false,
-        }],
-    }))
+        },
+    )))
 }
