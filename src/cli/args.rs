@@ -70,6 +70,25 @@ pub enum Command {
         /// Print the run as JSON (README, "JSON output") instead of the run table.
         #[arg(long)]
         json: bool,
+        /// Where stages run: threads of this process, or jobs on a Slurm cluster that shares
+        /// the cache directory (README, "Running on a Slurm cluster").
+        #[arg(long, value_enum, default_value_t = ExecutorArg::Local)]
+        executor: ExecutorArg,
+        #[command(flatten)]
+        slurm: SlurmArgs,
+    },
+    /// Makes one stage's object from the inputs a Slurm controller recorded (what a cluster
+    /// job runs).
+    #[command(hide = true)]
+    ExecStage {
+        /// The stage's cache key.
+        key: String,
+        /// The shared cache directory.
+        #[arg(long)]
+        cache: PathBuf,
+        /// Threads of the stage's rayon pool, 1 to 1024.
+        #[arg(long, default_value_t = 1, value_parser = count_1_to_1024)]
+        threads: usize,
     },
     /// What would run and why, without running.
     Status {
@@ -215,6 +234,34 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = IntegratorArg::Verlet)]
         integrator: IntegratorArg,
     },
+}
+
+/// `--executor`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ExecutorArg {
+    /// Threads of this process (`--jobs` stages at a time).
+    Local,
+    /// `sbatch` jobs, job arrays for a matrix's stages.
+    Slurm,
+}
+
+/// The options of `--executor slurm`.
+#[derive(clap::Args)]
+pub struct SlurmArgs {
+    /// Slurm partition of the jobs (default: the cluster's default).
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit of each job, in Slurm's form (`30`, `1:00:00`, `2-12:00:00`).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs of each job, and the threads of its stage, 1 to 1024.
+    #[arg(long, value_parser = count_1_to_1024)]
+    pub cpus_per_stage: Option<usize>,
+    /// At most this many stages queued or running on the cluster at once, 1 to 1024 (default
+    /// 100): a matrix's points that are ready together go as one job array of at most as
+    /// many tasks, throttled to as many.
+    #[arg(long, value_parser = count_1_to_1024)]
+    pub max_jobs: Option<usize>,
 }
 
 /// What `export` writes.

@@ -59,7 +59,9 @@ pub fn gc(pipelines: &[PathBuf], cache: Option<&Path>, dry_run: bool) -> Result<
                 path: dir.display().to_string(),
                 error,
             })?;
-            let _ = fs::remove_file(store.root().join("locks").join(format!("{key}.lock")));
+            if !store.locked(key) {
+                let _ = fs::remove_file(store.root().join("locks").join(format!("{key}.lock")));
+            }
         }
         let _ = writeln!(out, "{verb} object {key}");
         objects += 1;
@@ -70,6 +72,10 @@ pub fn gc(pipelines: &[PathBuf], cache: Option<&Path>, dry_run: bool) -> Result<
         }
         let _ = writeln!(out, "{verb} temporary {}", temp.display());
         temps += 1;
+    }
+    if !dry_run {
+        // what cluster jobs needed to make objects that exist now
+        let _ = executor::task::remove_finished_records(&store);
     }
     let _ = writeln!(
         out,

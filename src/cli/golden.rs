@@ -44,6 +44,7 @@ pub fn golden(args: &GoldenArgs) -> Result<(), CliError> {
         threads: args.threads,
         results: Some(super::results_dir(&args.pipeline, None)),
         file: args.pipeline.clone(),
+        executor: Default::default(),
     };
     let progress = super::progress::Progress::new(true);
     let advance =

@@ -5,6 +5,7 @@
 pub mod accuracy;
 pub mod args;
 pub mod dag;
+pub mod exec_stage;
 pub mod export;
 pub mod gc;
 pub mod golden;
@@ -282,7 +283,10 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             quiet,
             results,
             json,
+            executor,
+            slurm,
         } => run::run(&run::RunArgs {
+            executor: exec_stage::executor(executor, slurm, dry_run)?,
             pipeline,
             only,
             force,
@@ -295,6 +299,11 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             json,
             exit_code: false,
         }),
+        Command::ExecStage {
+            key,
+            cache,
+            threads,
+        } => exec_stage::exec_stage(&key, &cache, threads),
         Command::Status {
             pipeline,
             cache,
@@ -312,6 +321,7 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             results: None,
             json,
             exit_code,
+            executor: Default::default(),
         }),
         Command::Dag {
             pipeline,

@@ -31,6 +31,8 @@ pub struct RunArgs {
     pub json: bool,
     /// `status --exit-code`: stale stages make it exit 1.
     pub exit_code: bool,
+    /// `--executor` and its options.
+    pub executor: executor::Executor,
 }
 
 /// Runs a pipeline and prints the run table; stages that failed make it an error.
@@ -46,6 +48,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         threads: args.threads,
         results: (!args.dry_run).then(|| results_dir(&args.pipeline, args.results.as_deref())),
         file: args.pipeline.clone(),
+        executor: args.executor.clone(),
     };
     if let Some(results) = &options.results
         && let Err(owner) = executor::check_owner(results, &loaded.pipeline, &args.pipeline)
@@ -97,6 +100,15 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         print(&super::json::run(&loaded.pipeline, &reports, args.dry_run))?;
     } else {
         print(&run_table(&reports))?;
+        if let (true, executor::Executor::Slurm(slurm)) = (args.dry_run, &args.executor) {
+            print(&executor::slurm::planned(
+                &loaded.pipeline,
+                &loaded.dag,
+                &loaded.store,
+                &reports,
+                slurm,
+            ))?;
+        }
     }
     let failed = reports
         .iter()

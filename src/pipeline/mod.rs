@@ -6,7 +6,8 @@
 //!   where they stand; `input_error`: bad input, with file, line and column.
 //! - `dag`: the stage graph.
 //! - `fingerprint`: what a cache key covers; `dirty`: why a stage reruns.
-//! - `store`: the content-addressed store; `executor`: running the stages.
+//! - `store`: the content-addressed store, `lease`: its locks; `executor`: running the stages,
+//!   here or on a Slurm cluster.
 //! - `golden`: the figures pinned by golden files; `figures`: a run's figures as one list;
 //!   `history`: every run recorded, and two compared; `code_parts`: the code fingerprints.
 
@@ -21,6 +22,7 @@ pub mod fingerprint;
 pub mod golden;
 pub mod history;
 pub mod input_error;
+pub mod lease;
 pub mod locate;
 pub mod report_page;
 pub mod spec;

@@ -5,11 +5,16 @@
 //!   `manifest.json`. An object appears only by a directory rename of a complete temporary
 //!   directory, so a killed run never leaves a half-written object.
 //! - `tmp/KEY.PID.N/`: objects being made; leftovers of killed runs, removed by `gc`.
-//! - `locks/KEY.lock`: one lock file per key; a run holds it while it makes the object, so two
-//!   runs on one cache never make the same object at once (the second waits, then finds it).
+//! - `locks/KEY.lock`: one lease per key (`lease.rs`: host, PID, expiry; no `flock`, which NFS
+//!   and Lustre do not honour); a process holds it while it makes the object, so two runs on
+//!   one cache never make the same object at once (the second waits, then finds it).
+//! - `claims/KEY.lease`: a controller that sent the key to a cluster holds this lease while its
+//!   job is queued or running, so another controller waits for that job instead of sending the
+//!   key again.
+//! - `tasks/KEY.json`: what a job needs to make the object of a key (`executor/task.rs`).
 //! - `runs/PIPELINE.json`: each stage's key record of the last run, to explain the next rerun.
-//! - `live/PID.N`: one file per run in progress, locked by it while it lives: its start time
-//!   and the keys it has used so far. `gc` keeps those objects and every object made since the
+//! - `live/HOST.PID.N`: one file per run in progress, with a lease beside it (`.lease`) while it
+//!   lives: its start time and the keys it has used so far. `gc` keeps those objects and every object made since the
 //!   oldest live run started, so collecting garbage beside a run never takes what it uses.
 
 use std::fs::{self, File};
@@ -17,6 +22,8 @@ use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+use super::lease::{self, LEASE, Lease};
 
 /// A cache directory.
 #[derive(Clone, Debug)]
@@ -26,7 +33,7 @@ pub struct Store {
 
 /// A held per-key lock (released on drop).
 pub struct KeyLock {
-    _file: File,
+    _lease: Lease,
 }
 
 static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -35,6 +42,7 @@ static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 pub struct LiveRun {
     file: File,
     path: PathBuf,
+    _lease: Lease,
 }
 
 impl LiveRun {
@@ -84,24 +92,37 @@ impl Store {
         self.object_dir(key).join("manifest.json").is_file()
     }
 
-    /// Takes the lock of `key`; calls `waiting` once if another run holds it.
+    /// Takes the lock of `key`; calls `waiting` once if another process holds it.
     pub fn lock(&self, key: &str, waiting: impl FnOnce()) -> io::Result<KeyLock> {
-        let dir = self.root.join("locks");
-        fs::create_dir_all(&dir)?;
-        let file = File::options()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(dir.join(format!("{key}.lock")))?;
-        match file.try_lock() {
-            Ok(()) => {}
-            Err(fs::TryLockError::WouldBlock) => {
-                waiting();
-                file.lock()?;
-            }
-            Err(fs::TryLockError::Error(e)) => return Err(e),
+        let path = self.lock_path(key);
+        match Lease::take(&path, LEASE, waiting, || false)? {
+            Some(lease) => Ok(KeyLock { _lease: lease }),
+            None => Err(io::Error::other("the lock was not taken")),
         }
-        Ok(KeyLock { _file: file })
+    }
+
+    fn lock_path(&self, key: &str) -> PathBuf {
+        self.root.join("locks").join(format!("{key}.lock"))
+    }
+
+    /// Whether a live process holds the lock of `key` (it is making the object).
+    pub fn locked(&self, key: &str) -> bool {
+        lease::held(&self.lock_path(key))
+    }
+
+    /// Claims `key` for a job this controller sends to a cluster; None if another live
+    /// controller holds the claim.
+    pub fn claim(&self, key: &str) -> io::Result<Option<Lease>> {
+        Lease::try_take(&self.claim_path(key), LEASE)
+    }
+
+    /// Whether a live controller holds the claim of `key`.
+    pub fn claimed(&self, key: &str) -> bool {
+        lease::held(&self.claim_path(key))
+    }
+
+    fn claim_path(&self, key: &str) -> PathBuf {
+        self.root.join("claims").join(format!("{key}.lease"))
     }
 
     /// A fresh temporary directory for making the object of `key`.
@@ -163,46 +184,53 @@ impl Store {
         fs::rename(&temp, dir.join(format!("{pipeline}.json")))
     }
 
-    /// Registers a run in progress: a file under `live/` that it holds locked while it lives.
+    /// Registers a run in progress: a file under `live/` with a lease beside it while it lives.
     pub fn register_run(&self) -> io::Result<LiveRun> {
         use std::io::Write as _;
         let dir = self.root.join("live");
         fs::create_dir_all(&dir)?;
         let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let path = dir.join(format!("{}.{n}", std::process::id()));
+        let name = format!("{}.{}.{n}", lease::host_name(), std::process::id());
+        let path = dir.join(&name);
+        let lease = Lease::try_take(&dir.join(format!("{name}.lease")), LEASE)?
+            .ok_or_else(|| io::Error::other(format!("{name}: registered twice")))?;
         let file = File::options()
             .create(true)
             .truncate(true)
             .write(true)
             .open(&path)?;
-        file.lock()?;
         let start = SystemTime::now()
             .duration_since(UNIX_EPOCH)
             .unwrap_or_default();
         writeln!(&file, "{}", start.as_nanos())?;
-        Ok(LiveRun { file, path })
+        Ok(LiveRun {
+            file,
+            path,
+            _lease: lease,
+        })
     }
 
     /// The runs in progress: their oldest start and the keys they use. Files of runs that
-    /// died (their lock can be taken) are removed.
+    /// died (their lease ran out, or their process on this host is gone) are removed.
     pub fn live_use(&self) -> io::Result<LiveUse> {
         let mut out = LiveUse::default();
         let dir = self.root.join("live");
         if !dir.is_dir() {
             return Ok(out);
         }
-        for entry in fs::read_dir(dir)? {
+        for entry in fs::read_dir(&dir)? {
             let path = entry?.path();
-            let Ok(file) = File::options().read(true).write(true).open(&path) else {
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            if name.starts_with('.') || name.ends_with(".lease") {
                 continue;
-            };
-            match file.try_lock() {
-                Ok(()) => {
-                    let _ = fs::remove_file(&path);
-                    continue;
-                }
-                Err(fs::TryLockError::WouldBlock) => {}
-                Err(fs::TryLockError::Error(e)) => return Err(e),
+            }
+            if !lease::held(&dir.join(format!("{name}.lease"))) {
+                let _ = fs::remove_file(&path);
+                let _ = fs::remove_file(dir.join(format!("{name}.lease")));
+                continue;
             }
             let text = fs::read_to_string(&path).unwrap_or_default();
             let mut lines = text.lines();
@@ -253,13 +281,8 @@ impl Store {
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            let key = name.split('.').next().unwrap_or("").to_string();
-            let lock = self.root.join("locks").join(format!("{key}.lock"));
-            let in_use = File::options()
-                .write(true)
-                .open(&lock)
-                .ok()
-                .is_some_and(|f| matches!(f.try_lock(), Err(fs::TryLockError::WouldBlock)));
+            let key = name.split('.').next().unwrap_or("");
+            let in_use = self.locked(key);
             if !in_use {
                 out.push(path);
             }

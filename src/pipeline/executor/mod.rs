@@ -9,16 +9,21 @@
 //! and manifest), `diagnostics.rs` keeps the last good state of a stage a guard stopped, and
 //! `links.rs` points `results/<pipeline>/<stage>` at the current objects.
 
+mod backend;
 mod board;
 mod diagnostics;
 mod links;
+mod local;
 mod object;
 pub mod pictures;
 mod record;
+pub mod slurm;
+pub mod task;
 
 use std::collections::{BTreeMap, VecDeque};
 use std::io;
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use serde_json::{Value, json};
 
@@ -27,6 +32,7 @@ use super::dirty::{DirtyReason, dirty_reason};
 use super::fingerprint::{KeyRecord, code_of, derive_seed};
 use super::spec::{Pipeline, Stage};
 use super::store::Store;
+use backend::{Backend, Task};
 use board::Board;
 
 pub use links::check_owner;
@@ -49,6 +55,18 @@ pub struct RunOptions {
     pub results: Option<PathBuf>,
     /// The pipeline file (named as the owner of its results folder).
     pub file: PathBuf,
+    /// Where stages run.
+    pub executor: Executor,
+}
+
+/// Where stages run (`--executor`).
+#[derive(Clone, Debug, Default)]
+pub enum Executor {
+    /// Threads of this process.
+    #[default]
+    Local,
+    /// Jobs on a Slurm cluster that shares the cache directory.
+    Slurm(slurm::SlurmOptions),
 }
 
 /// What happened to a stage.
@@ -91,22 +109,19 @@ pub enum RunError {
     /// The store could not be read or written.
     #[error("cache: {0}")]
     Io(#[from] io::Error),
+    /// The cluster's scheduler could not be used (a command failed or is missing).
+    #[error("slurm: {0}")]
+    Slurm(String),
+    /// Stopped by Ctrl-C or SIGTERM; what was sent to the cluster was cancelled.
+    #[error("interrupted: {0}")]
+    Interrupted(String),
 }
-
-/// A planned stage after running: index, key record, key, reason, and the object or the error.
-type Outcome = (
-    usize,
-    KeyRecord,
-    String,
-    DirtyReason,
-    Result<Made, StageFailure>,
-);
 
 /// Receives (stage, where it is) as long stages advance, and (stage, None) when one ends.
 pub type ProgressFn<'a> = &'a (dyn Fn(&str, Option<crate::stages::Tick>) + Sync);
 
-/// Runs (or, with `dry_run`, plans) a pipeline. `log` receives one line per event, `progress`
-/// the progress of long stages.
+/// Runs (or, with `dry_run`, plans) a pipeline on the backend the options choose. `log`
+/// receives one line per event, `progress` the progress of long stages.
 pub fn run(
     pipeline: &Pipeline,
     dag: &Dag,
@@ -115,11 +130,43 @@ pub fn run(
     log: &(dyn Fn(&str) + Sync),
     progress: ProgressFn,
 ) -> Result<Vec<StageReport>, RunError> {
+    match &options.executor {
+        Executor::Local => {
+            let pool = OnceLock::new();
+            let context = local::Context {
+                pipeline,
+                dag,
+                store,
+                options,
+                log,
+                progress,
+                pool: &pool,
+            };
+            std::thread::scope(|scope| {
+                let mut backend = local::Local::new(scope, &context);
+                schedule(pipeline, dag, store, options, log, &mut backend)
+            })
+        }
+        Executor::Slurm(slurm) => {
+            let mut backend = slurm::Slurm::new(pipeline, store, slurm, log, progress)?;
+            schedule(pipeline, dag, store, options, log, &mut backend)
+        }
+    }
+}
+
+/// The scheduler: every stage in topological order, settled from the cache where its key is
+/// there, otherwise sent to the backend as soon as the stages it needs are settled and the
+/// backend has room.
+fn schedule(
+    pipeline: &Pipeline,
+    dag: &Dag,
+    store: &Store,
+    options: &RunOptions,
+    log: &(dyn Fn(&str) + Sync),
+    backend: &mut dyn Backend,
+) -> Result<Vec<StageReport>, RunError> {
     let selected = selection(pipeline, dag, &options.only);
     let last = store.last_run(&pipeline.name);
-    // made when a stage first has to run: a fully cached run starts no threads (1,024 of
-    // them took 2.6 s to start on two cores)
-    let mut pool: Option<rayon::ThreadPool> = None;
     let n = pipeline.stages.len();
     let mut board = Board {
         done: (0..n).map(|_| None).collect(),
@@ -130,85 +177,132 @@ pub fn run(
         used: Vec::new(),
     };
     let mut pending: VecDeque<usize> = dag.order.iter().copied().filter(|s| selected[*s]).collect();
-    while !pending.is_empty() {
-        // Stages whose upstream stages are settled, in run order, up to `jobs` of them; they
-        // are mostly at the front, so taking them out is cheap (10,000 stages plan in ms).
-        let at: Vec<usize> = pending
-            .iter()
-            .enumerate()
-            .filter(|&(_, &s)| dag.upstream[s].iter().all(|&u| board.settled(u)))
-            .map(|(i, _)| i)
-            .take(options.jobs.max(1))
-            .collect();
-        let ready: Vec<usize> = at.iter().map(|&i| pending[i]).collect();
-        for &i in at.iter().rev() {
-            pending.remove(i);
-        }
-        let mut plans = Vec::new();
-        for &s in &ready {
-            if let Some(plan) =
-                plan_stage(pipeline, dag, store, options, &last, &mut board, s, log)?
-            {
-                plans.push(plan);
+    // planned stages that must be made, in run order, waiting for room in the backend
+    let mut queue: VecDeque<Task> = VecDeque::new();
+    loop {
+        // Every stage whose upstream stages are settled is planned: settled from the cache (or
+        // skipped) at once, which can make the next ready, or queued to be made.
+        loop {
+            // they are mostly at the front, so taking them out is cheap (10,000 stages plan
+            // in ms)
+            let at: Vec<usize> = pending
+                .iter()
+                .enumerate()
+                .filter(|&(_, &s)| dag.upstream[s].iter().all(|&u| board.settled(u)))
+                .map(|(i, _)| i)
+                .collect();
+            let ready: Vec<usize> = at.iter().map(|&i| pending[i]).collect();
+            for &i in at.iter().rev() {
+                pending.remove(i);
+            }
+            let mut settled_any = false;
+            for s in ready {
+                match plan_stage(pipeline, dag, store, options, &last, &mut board, s, log)? {
+                    Some(task) => queue.push_back(task),
+                    None => settled_any = true,
+                }
+            }
+            if !settled_any {
+                break;
             }
         }
-        if plans.is_empty() {
+        let room = backend.room().min(queue.len());
+        if room > 0 {
+            board.register(store)?;
+            let batch: Vec<Task> = queue.drain(..room).collect();
+            if let Err(e) = backend.submit(batch) {
+                backend.cancel();
+                return Err(e);
+            }
+        }
+        if backend.outstanding() == 0 {
+            if queue.is_empty() {
+                // nothing out, nothing queued: every selected stage is settled
+                break;
+            }
             continue;
         }
-        board.register(store)?;
-        if pool.is_none() {
-            let built = rayon::ThreadPoolBuilder::new()
-                .num_threads(options.threads.max(1))
-                .build()
-                .map_err(io::Error::other)?;
-            pool = Some(built);
-        }
-        let Some(pool) = &pool else { continue };
-        let results = run_plans(
-            pipeline, dag, store, options, &board, pool, plans, log, progress,
-        );
-        for (s, key_record, key, reason, outcome) in results {
-            let stage = &pipeline.stages[s];
-            match outcome {
-                Ok(made) => {
-                    board.uses(&key);
-                    let (d, figure, seconds) = (made.done, made.figure, made.seconds);
-                    let status = if made.by_another_run {
-                        log(&format!("{:<16} cached (by another run)", stage.name));
-                        Status::CachedByAnotherRun
-                    } else {
-                        log(&format!(
-                            "{:<16} ran ({reason}) in {seconds:.2} s: {figure}",
-                            stage.name
-                        ));
-                        Status::Ran(reason)
-                    };
-                    board.reports.insert(
-                        s,
-                        StageReport {
-                            stage: stage.name.clone(),
-                            status,
-                            seconds,
-                            steps_per_second: made.steps_per_second,
-                            key_figure: figure,
-                            key: key.clone(),
-                        },
-                    );
-                    board.record.insert(
-                        stage.name.clone(),
-                        json!({"key": key, "record": key_record.to_json()}),
-                    );
-                    board.done[s] = Some(d);
-                }
-                Err(failure) => {
-                    log(&format!("{:<16} FAILED: {failure}", stage.name));
-                    board.failed[s] = true;
-                    let status = Status::Failed(reason, failure.to_string());
-                    board.report(s, &stage.name, status, "");
-                }
+        let finished = match backend.poll() {
+            Ok(f) => f,
+            Err(e) => {
+                backend.cancel();
+                return Err(e);
             }
+        };
+        for (task, outcome) in finished {
+            settle(pipeline, &mut board, task, outcome, log, &*backend);
         }
     }
+    if let Some(line) = backend.closing() {
+        log(&line);
+    }
+    finish(pipeline, dag, store, options, log, board, &last)
+}
+
+/// Books a task the backend finished: its object, or its failure.
+fn settle(
+    pipeline: &Pipeline,
+    board: &mut Board,
+    task: Task,
+    outcome: Result<Made, StageFailure>,
+    log: &(dyn Fn(&str) + Sync),
+    backend: &dyn Backend,
+) {
+    let (s, reason, key) = (task.s, task.reason, task.key);
+    let stage = &pipeline.stages[s];
+    match outcome {
+        Ok(made) => {
+            board.uses(&key);
+            let (d, figure, seconds) = (made.done, made.figure, made.seconds);
+            let status = if made.by_another_run {
+                log(&format!("{:<16} cached (by another run)", stage.name));
+                Status::CachedByAnotherRun
+            } else {
+                log(&format!(
+                    "{:<16} ran ({reason}) in {seconds:.2} s: {figure}",
+                    stage.name
+                ));
+                Status::Ran(reason)
+            };
+            board.reports.insert(
+                s,
+                StageReport {
+                    stage: stage.name.clone(),
+                    status,
+                    seconds,
+                    steps_per_second: made.steps_per_second,
+                    key_figure: figure,
+                    key: key.clone(),
+                },
+            );
+            board.record.insert(
+                stage.name.clone(),
+                json!({"key": key, "record": task.key_record.to_json()}),
+            );
+            board.done[s] = Some(d);
+        }
+        Err(failure) => {
+            let mut message = failure.to_string();
+            if let Some(tail) = backend.logs(&key) {
+                message = format!("{message}\n{tail}");
+            }
+            log(&format!("{:<16} FAILED: {message}", stage.name));
+            board.failed[s] = true;
+            board.report(s, &stage.name, Status::Failed(reason, message), "");
+        }
+    }
+}
+
+/// After the last stage: the run's record, figures of cached objects, results links, history.
+fn finish(
+    pipeline: &Pipeline,
+    dag: &Dag,
+    store: &Store,
+    options: &RunOptions,
+    log: &(dyn Fn(&str) + Sync),
+    mut board: Board,
+    last: &serde_json::Map<String, Value>,
+) -> Result<Vec<StageReport>, RunError> {
     if !options.dry_run {
         let all_cached = board
             .reports
@@ -217,7 +311,7 @@ pub fn run(
         // A fully cached run of a pipeline the cache already knows writes nothing into it, so
         // a read-only cache (a shared, published one) serves it; one it does not know is
         // recorded if the cache can be written, and noted if it cannot.
-        if board.record != last {
+        if &board.record != last {
             match store.record_run(&pipeline.name, &board.record) {
                 Err(e) if all_cached && read_only(&e) => log(&format!(
                     "the cache is read-only ({e}): this run's record was not kept"
@@ -284,28 +378,19 @@ fn plan_stage(
     board: &mut Board,
     s: usize,
     log: &(dyn Fn(&str) + Sync),
-) -> Result<Option<(usize, KeyRecord, String, DirtyReason)>, RunError> {
+) -> Result<Option<Task>, RunError> {
     let stage = &pipeline.stages[s];
     if dag.upstream[s].iter().any(|&u| board.failed[u]) {
         board.failed[s] = true;
         board.report(s, &stage.name, Status::Skipped, "");
         return Ok(None);
     }
-    let upstream: Vec<String> = dag.upstream[s]
+    let upstream: Vec<&Done> = dag.upstream[s]
         .iter()
-        .map(|&u| board.done[u].as_ref().expect("settled").outputs.clone())
+        .map(|&u| board.done[u].as_ref().expect("settled"))
         .collect();
-    let key_record = KeyRecord {
-        kind: stage.kind.name.to_string(),
-        kind_version: stage.kind.version,
-        params: stage.canonical.clone(),
-        upstream,
-        seed: stage
-            .kind
-            .uses_seed
-            .then(|| derive_seed(pipeline.seed, stage.seed_name())),
-        code: code_of(stage.kind.name).to_string(),
-    };
+    let outputs = upstream.iter().map(|d| d.outputs.clone()).collect();
+    let key_record = key_record_of(pipeline, stage, outputs);
     let key = key_record.key();
     let forced = options.force.contains(&stage.name);
     let reason = match last.get(&stage.name) {
@@ -359,48 +444,39 @@ fn plan_stage(
         });
         return Ok(None);
     }
-    Ok(Some((s, key_record, key, reason)))
+    Ok(Some(Task {
+        s,
+        upstream: upstream.iter().map(|d| d.dir.clone()).collect(),
+        upstream_keys: upstream
+            .iter()
+            .map(|d| {
+                d.dir
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            })
+            .collect(),
+        key_record,
+        key,
+        reason,
+        forced,
+    }))
 }
 
-/// Runs the planned stages, up to `jobs` at once, each on its own thread in the shared pool.
-#[allow(clippy::too_many_arguments)]
-fn run_plans(
-    pipeline: &Pipeline,
-    dag: &Dag,
-    store: &Store,
-    options: &RunOptions,
-    board: &Board,
-    pool: &rayon::ThreadPool,
-    plans: Vec<(usize, KeyRecord, String, DirtyReason)>,
-    log: &(dyn Fn(&str) + Sync),
-    progress: ProgressFn,
-) -> Vec<Outcome> {
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = plans
-            .into_iter()
-            .map(|(s, key_record, key, reason)| {
-                let done = &board.done;
-                scope.spawn(move || {
-                    let job = object::Job {
-                        pipeline,
-                        dag,
-                        store,
-                        s,
-                        key_record: &key_record,
-                        key: &key,
-                        forced: options.force.contains(&pipeline.stages[s].name),
-                        threads: options.threads,
-                    };
-                    let outcome = object::make_object(&job, done, pool, log, progress);
-                    (s, key_record, key, reason, outcome)
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a stage thread panicked"))
-            .collect()
-    })
+/// What the key of a stage covers, given the outputs hashes of the stages it needs (in the
+/// order of `dag.upstream`).
+pub fn key_record_of(pipeline: &Pipeline, stage: &Stage, upstream: Vec<String>) -> KeyRecord {
+    KeyRecord {
+        kind: stage.kind.name.to_string(),
+        kind_version: stage.kind.version,
+        params: stage.canonical.clone(),
+        upstream,
+        seed: stage
+            .kind
+            .uses_seed
+            .then(|| derive_seed(pipeline.seed, stage.seed_name())),
+        code: code_of(stage.kind.name).to_string(),
+    }
 }
 
 /// For a new expansion of a matrix: the expansion of the same matrix in the last run's record
@@ -474,6 +550,7 @@ pub fn plan(
         threads: 1,
         results: None,
         file: PathBuf::from(&pipeline.file),
+        executor: Executor::Local,
     };
     run(pipeline, dag, store, &options, &|_| {}, &|_, _| {})
 }

@@ -74,12 +74,14 @@ pub struct Made {
     pub steps_per_second: Option<f64>,
     /// Whether another run made it (this one waited for its lock, then found it).
     pub by_another_run: bool,
+    /// When it was committed, Unix seconds (its manifest's end).
+    pub ended_unix_s: Option<f64>,
 }
 
 /// Makes the object of a stage, or says what failed.
 pub fn make_object(
     job: &Job,
-    done: &[Option<Done>],
+    upstream: &[PathBuf],
     pool: &rayon::ThreadPool,
     log: &(dyn Fn(&str) + Sync),
     progress: ProgressFn,
@@ -103,14 +105,14 @@ pub fn make_object(
             seconds: 0.0,
             steps_per_second: None,
             by_another_run: true,
+            ended_unix_s: None,
         });
     }
     let mut upstream_tables: Vec<(String, Vec<Table>)> = Vec::new();
-    for &u in &job.dag.upstream[job.s] {
-        let d = done[u].as_ref().expect("settled");
+    for (&u, dir) in job.dag.upstream[job.s].iter().zip(upstream) {
         upstream_tables.push((
             job.pipeline.stages[u].name.clone(),
-            load_tables(&d.dir).map_err(StageFailure::Read)?,
+            load_tables(dir).map_err(StageFailure::Read)?,
         ));
     }
     // The stage's object is made in a temporary directory from the start: a run killed at any
@@ -181,6 +183,7 @@ pub fn make_object(
             seconds: timing.wall,
             steps_per_second: timing.steps_per_second(),
             by_another_run: false,
+            ended_unix_s: Some(unix_seconds(SystemTime::now())),
         }),
         Err(e) => {
             let _ = fs::remove_dir_all(&temp);
@@ -364,7 +367,7 @@ fn peak_memory() -> Option<u64> {
 }
 
 /// CPU seconds of this process (user + system), where the platform tells.
-fn cpu_seconds() -> Option<f64> {
+pub(crate) fn cpu_seconds() -> Option<f64> {
     let stat = fs::read_to_string("/proc/self/stat").ok()?;
     let rest = stat.rsplit_once(')')?.1;
     let fields: Vec<&str> = rest.split_whitespace().collect();

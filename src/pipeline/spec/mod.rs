@@ -69,6 +69,8 @@ pub struct Pipeline {
     pub stages: Vec<Stage>,
     /// What each stage may spend (`defaults.max_steps`, `defaults.max_memory`).
     pub budget: Budget,
+    /// The file's text as parsed (a cluster job parses it again: `executor/task.rs`).
+    pub text: Arc<str>,
 }
 
 /// A stage of a pipeline, resolved.
@@ -241,6 +243,7 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
         seed,
         stages,
         budget,
+        text: Arc::from(text),
     })
 }
 
