@@ -1,8 +1,10 @@
-//! Slurm's commands as the controller uses them: the `sbatch` line of a batch, and the output
-//! of `squeue` and `scontrol show job` read back. Pure functions of text, tested on the texts
-//! Slurm 22.05 prints; `mod.rs` runs them.
+//! Slurm's commands as the controller uses them: the job script and `sbatch` line of a batch,
+//! and `squeue` and `scontrol show job` run and read back (the readers are pure functions of
+//! text, tested on the texts Slurm 22.05 prints).
 
 use std::collections::HashMap;
+use std::path::Path;
+use std::process::Command;
 
 /// What `--executor slurm` was asked for.
 #[derive(Clone, Debug, PartialEq)]
@@ -150,6 +152,49 @@ pub fn check_time(text: &str) -> Result<(), String> {
         return Err(bad());
     }
     Ok(())
+}
+
+/// The job script of a batch: the array task's key from the keys file, then exec-stage.
+pub fn job_script(binary: &Path, cache: &Path, keys: &Path, options: &SlurmOptions) -> String {
+    format!(
+        "#!/bin/sh\n\
+         # edem-pipe: one stage per array task, keys in {keys}\n\
+         set -eu\n\
+         KEY=$(sed -n \"$((${{SLURM_ARRAY_TASK_ID:-0}} + 1))p\" '{keys}')\n\
+         exec '{binary}' exec-stage --cache '{cache}' --threads {threads} \"$KEY\"\n",
+        keys = keys.display(),
+        binary = binary.display(),
+        cache = cache.display(),
+        threads = options.cpus_per_stage,
+    )
+}
+
+pub fn squeue() -> Result<HashMap<String, Queued>, String> {
+    let out = Command::new("squeue")
+        .args(["--me", "--noheader", "--array", "--format=%i|%T"])
+        .output()
+        .map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).trim().to_string());
+    }
+    Ok(parse_squeue(&String::from_utf8_lossy(&out.stdout)))
+}
+
+/// How the given jobs ended, by task id (one `scontrol` per distinct job).
+pub fn scontrol(jobs: &[String]) -> HashMap<String, Ended> {
+    let mut jobs = jobs.to_vec();
+    jobs.sort();
+    jobs.dedup();
+    let mut out = HashMap::new();
+    for job in jobs {
+        if let Ok(o) = Command::new("scontrol")
+            .args(["show", "job", "--oneliner", &job])
+            .output()
+        {
+            out.extend(parse_scontrol(&String::from_utf8_lossy(&o.stdout)));
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -14,17 +14,19 @@
 //! key again. Ctrl-C or SIGTERM cancels the jobs (`scancel`).
 
 mod commands;
+mod dry_run;
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use commands::{Ended, Queued, parse_job_id, parse_scontrol, parse_squeue, sbatch_args};
+use commands::{Ended, Queued, job_script, parse_job_id, sbatch_args, scontrol, squeue};
 pub use commands::{SlurmOptions, check_time};
+pub use dry_run::planned;
 
 use super::backend::{Backend, Finished, Task};
 use super::object::{Done, Made, StageFailure, read_manifest};
@@ -456,21 +458,6 @@ pub fn group_of(pipeline: &Pipeline, s: usize) -> String {
         .map_or_else(|| stage.name.clone(), |m| m.base.clone())
 }
 
-/// The job script of a batch: the array task's key from the keys file, then exec-stage.
-pub fn job_script(binary: &Path, cache: &Path, keys: &Path, options: &SlurmOptions) -> String {
-    format!(
-        "#!/bin/sh\n\
-         # edem-pipe: one stage per array task, keys in {keys}\n\
-         set -eu\n\
-         KEY=$(sed -n \"$((${{SLURM_ARRAY_TASK_ID:-0}} + 1))p\" '{keys}')\n\
-         exec '{binary}' exec-stage --cache '{cache}' --threads {threads} \"$KEY\"\n",
-        keys = keys.display(),
-        binary = binary.display(),
-        cache = cache.display(),
-        threads = options.cpus_per_stage,
-    )
-}
-
 fn made(store: &Store, task: Task, by_another_run: bool) -> Finished {
     let dir = store.object_dir(&task.key);
     let outcome = read_manifest(&dir)
@@ -525,124 +512,8 @@ fn failure(id: &str, end: Option<&Ended>, seconds: f64) -> String {
     }
 }
 
-fn squeue() -> Result<HashMap<String, Queued>, String> {
-    let out = Command::new("squeue")
-        .args(["--me", "--noheader", "--array", "--format=%i|%T"])
-        .output()
-        .map_err(|e| e.to_string())?;
-    if !out.status.success() {
-        return Err(String::from_utf8_lossy(&out.stderr).trim().to_string());
-    }
-    Ok(parse_squeue(&String::from_utf8_lossy(&out.stdout)))
-}
-
-/// How the given jobs ended, by task id (one `scontrol` per distinct job).
-fn scontrol(jobs: &[String]) -> HashMap<String, Ended> {
-    let mut jobs = jobs.to_vec();
-    jobs.sort();
-    jobs.dedup();
-    let mut out = HashMap::new();
-    for job in jobs {
-        if let Ok(o) = Command::new("scontrol")
-            .args(["show", "job", "--oneliner", &job])
-            .output()
-        {
-            out.extend(parse_scontrol(&String::from_utf8_lossy(&o.stdout)));
-        }
-    }
-    out
-}
-
 fn unix_now() -> f64 {
     SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64())
-}
-
-/// What `run --executor slurm --dry-run` prints: the `sbatch` lines it would send, wave by
-/// wave (a wave is sent when the objects it needs exist; its keys are known only then).
-pub fn planned(
-    pipeline: &Pipeline,
-    dag: &crate::pipeline::dag::Dag,
-    store: &Store,
-    reports: &[super::StageReport],
-    options: &SlurmOptions,
-) -> String {
-    let would: HashMap<&str, ()> = reports
-        .iter()
-        .filter(|r| matches!(r.status, super::Status::WouldRun(_)))
-        .map(|r| (r.stage.as_str(), ()))
-        .collect();
-    let mut wave = vec![None; pipeline.stages.len()];
-    for &s in &dag.order {
-        if would.contains_key(pipeline.stages[s].name.as_str()) {
-            let after = dag.upstream[s]
-                .iter()
-                .filter_map(|&u| wave[u])
-                .max()
-                .map_or(0, |w: usize| w + 1);
-            wave[s] = Some(after);
-        }
-    }
-    let waves = wave.iter().flatten().max().map_or(0, |w| w + 1);
-    if waves == 0 {
-        return "# --executor slurm would send nothing: every stage is cached\n".to_string();
-    }
-    let cache = fs::canonicalize(store.root()).unwrap_or_else(|_| store.root().to_path_buf());
-    let dir = cache.join("slurm").join(&pipeline.name);
-    let mut out = format!(
-        "# --executor slurm would send, in {waves} wave{} (each when the objects it needs \
-         exist):\n",
-        if waves == 1 { "" } else { "s" }
-    );
-    let mut batch = 0;
-    for w in 0..waves {
-        out.push_str(&format!("# wave {}\n", w + 1));
-        let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
-        for &s in dag.order.iter().filter(|&&s| wave[s] == Some(w)) {
-            let g = group_of(pipeline, s);
-            match groups.iter_mut().find(|(name, _)| *name == g) {
-                Some((_, members)) => members.push(s),
-                None => groups.push((g, vec![s])),
-            }
-        }
-        for (group, members) in groups {
-            batch += 1;
-            let base = format!("BATCH{batch}");
-            let log = if members.len() > 1 {
-                dir.join(format!("{base}_%a.log"))
-            } else {
-                dir.join(format!("{base}.log"))
-            };
-            let args = sbatch_args(
-                options,
-                &format!("edem:{}:{group}", pipeline.name),
-                members.len(),
-                &log.to_string_lossy(),
-                &dir.join(format!("{base}.sh")).to_string_lossy(),
-            );
-            let quoted: Vec<String> = args.iter().map(|a| shell_quoted(a)).collect();
-            let names: Vec<&str> = members
-                .iter()
-                .map(|&s| pipeline.stages[s].name.as_str())
-                .collect();
-            out.push_str(&format!(
-                "sbatch {}    # {}\n",
-                quoted.join(" "),
-                names.join(", ")
-            ));
-        }
-    }
-    out
-}
-
-fn shell_quoted(arg: &str) -> String {
-    if arg
-        .chars()
-        .all(|c| c.is_ascii_alphanumeric() || "-_=.,/:%@+".contains(c))
-    {
-        arg.to_string()
-    } else {
-        format!("'{}'", arg.replace('\'', "'\\''"))
-    }
 }
