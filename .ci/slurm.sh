@@ -5,7 +5,7 @@
 #   .ci/slurm.sh install        Debian's slurmctld slurmd slurm-client munge, if missing
 #   .ci/slurm.sh start DIR      writes DIR/slurm.conf, starts munged, slurmctld, slurmd; waits
 #                               until the node is idle; prints `export SLURM_CONF=DIR/slurm.conf`
-#   .ci/slurm.sh stop DIR       stops the three daemons by PID
+#   .ci/slurm.sh stop DIR       stops the daemons it started, by PID
 set -euo pipefail
 
 sudo=""
@@ -58,6 +58,8 @@ EOF
   $sudo chown munge:munge /run/munge
   if ! pgrep -x munged >/dev/null; then
     $sudo runuser -u munge -- /usr/sbin/munged
+    # started here: stopped here too
+    touch "$dir/munged.ours"
   fi
   export SLURM_CONF="$dir/slurm.conf"
   $sudo env SLURM_CONF="$SLURM_CONF" /usr/sbin/slurmctld
@@ -80,6 +82,9 @@ stop)
       $sudo kill "$(cat "$dir/$daemon.pid")" 2>/dev/null || true
     fi
   done
+  if [ -f "$dir/munged.ours" ] && [ -f /run/munge/munged.pid ]; then
+    $sudo kill "$(cat /run/munge/munged.pid)" 2>/dev/null || true
+  fi
   ;;
 *)
   echo "usage: $0 install | start DIR | stop DIR" >&2
