@@ -61,6 +61,15 @@ EOF
     # started here: stopped here too
     touch "$dir/munged.ours"
   fi
+  for _ in $(seq 1 50); do
+    if munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then break; fi
+    sleep 0.1
+  done
+  if ! munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then
+    echo "munged does not answer; its log:" >&2
+    tail -n 5 /var/log/munge/munged.log >&2 || true
+    exit 1
+  fi
   export SLURM_CONF="$dir/slurm.conf"
   $sudo env SLURM_CONF="$SLURM_CONF" /usr/sbin/slurmctld
   $sudo env SLURM_CONF="$SLURM_CONF" /usr/sbin/slurmd
@@ -73,6 +82,7 @@ EOF
   done
   echo "slurm did not come up; its logs:" >&2
   tail -n 20 "$dir/slurmctld.log" "$dir/slurmd.log" >&2 || true
+  "$0" stop "$dir"
   exit 1
   ;;
 stop)
@@ -85,6 +95,14 @@ stop)
   if [ -f "$dir/munged.ours" ] && [ -f /run/munge/munged.pid ]; then
     $sudo kill "$(cat /run/munge/munged.pid)" 2>/dev/null || true
   fi
+  # wait until they are gone, so that a next start finds their ports and sockets free
+  for _ in $(seq 1 50); do
+    if ! pgrep -x slurmctld >/dev/null && ! pgrep -x slurmd >/dev/null \
+      && { [ ! -f "$dir/munged.ours" ] || ! pgrep -x munged >/dev/null; }; then
+      break
+    fi
+    sleep 0.1
+  done
   ;;
 *)
   echo "usage: $0 install | start DIR | stop DIR" >&2
