@@ -53,3 +53,40 @@ pub trait Backend {
     /// When the run is over: what the backend itself spent, in a line, if it says.
     fn closing(&mut self) -> Option<String>;
 }
+
+/// The backend of a dry run: nothing is ever sent (planning settles every stage).
+pub struct Nowhere;
+
+impl Backend for Nowhere {
+    fn room(&self) -> usize {
+        usize::MAX
+    }
+
+    fn submit(&mut self, tasks: Vec<Task>) -> Result<(), RunError> {
+        match tasks.first() {
+            None => Ok(()),
+            Some(t) => Err(RunError::Io(std::io::Error::other(format!(
+                "a dry run was asked to make {}",
+                t.key
+            )))),
+        }
+    }
+
+    fn outstanding(&self) -> usize {
+        0
+    }
+
+    fn poll(&mut self) -> Result<Vec<Finished>, RunError> {
+        Ok(Vec::new())
+    }
+
+    fn cancel(&mut self) {}
+
+    fn logs(&self, _key: &str) -> Option<String> {
+        None
+    }
+
+    fn closing(&mut self) -> Option<String> {
+        None
+    }
+}

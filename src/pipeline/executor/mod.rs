@@ -133,6 +133,8 @@ pub fn run(
     progress: ProgressFn,
 ) -> Result<Vec<StageReport>, RunError> {
     match &options.executor {
+        // a dry run sends nothing anywhere (and so touches no cluster and writes nothing)
+        _ if options.dry_run => schedule(pipeline, dag, store, options, log, &mut backend::Nowhere),
         Executor::Local => {
             let pool = OnceLock::new();
             let context = local::Context {
