@@ -84,12 +84,16 @@ fn child(rows: usize, columns: usize, threads: usize, steps: u64, ledger: bool) 
         .expect("the benchmark runs itself");
     let text = String::from_utf8_lossy(&out.stdout);
     let mut words = text.split_whitespace();
-    let seconds = words
-        .next()
-        .and_then(|w| w.parse().ok())
-        .unwrap_or(f64::NAN);
+    let seconds = words.next().and_then(|w| w.parse().ok());
     let peak = words.next().and_then(|w| w.parse().ok()).unwrap_or(0);
-    (seconds, peak)
+    match seconds {
+        Some(s) if out.status.success() => (s, peak),
+        _ => panic!(
+            "the run of {rows} x {columns} on {threads} threads failed ({}): {}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        ),
+    }
 }
 
 fn main() {
