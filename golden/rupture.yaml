@@ -258,3 +258,82 @@ figures:
   value: reached_end
   unit: ''
   reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-calibrated[factor=1.1]
+  figure: vr_over_vp
+  value: 0.7127585085852013
+  unit: '1'
+  relative: 0.0129
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.006145)
+- stage: barrier-calibrated[factor=1.1]
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-calibrated[factor=1.2]
+  figure: vr_over_vp
+  value: 0.6305168968395604
+  unit: '1'
+  relative: 0.00765
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.003215)
+- stage: barrier-calibrated[factor=1.2]
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-calibrated[factor=1.3]
+  figure: vr_over_vp
+  value: 0.5896969072800398
+  unit: '1'
+  relative: 0.00359
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.001412)
+- stage: barrier-calibrated[factor=1.3]
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: barrier-random-calibrated
+  figure: vr_over_vp
+  value: 0.6088700117355882
+  unit: '1'
+  relative: 0.0479
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0.01946) and dt 8e-5 (0.0005412)
+- stage: barrier-random-calibrated
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: compressive-calibrated-standard
+  figure: vr_over_vp
+  value: 1.0002318969722237
+  unit: '1'
+  relative: 0.000571
+  reason: 1.5 x the largest deviation seen over seeds 7, 42 (0) and dt 8e-5 (0.0003805)
+- stage: compressive-calibrated-standard
+  figure: tension_cracks
+  value: 10.0
+  unit: '1'
+  absolute: 0.5
+  reason: identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)
+- stage: compressive-calibrated-standard
+  figure: shear_cracks
+  value: 285.0
+  unit: '1'
+  absolute: 0.5
+  reason: identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)
+- stage: compressive-calibrated-standard
+  figure: outcome
+  value: reached_end
+  unit: ''
+  reason: 'exact: the same in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)'
+- stage: crack-swarm-calibrated
+  figure: cracks
+  value: 2.0
+  unit: '1'
+  absolute: 0.5
+  reason: identical in all four runs (seeds 1998, 7, 42; dt 1e-4, 8e-5)
+- stage: second-crack-calibrated
+  figure: threshold_offset_elements
+  value: 9.0
+  unit: elements
+  absolute: 0.5
+  reason: 'identical at seeds 1998, 7, 42; at dt 8e-5 the overlap guard stops the stage (50.9% of a radius at t = 2.64 s, README "Calibration"), so no dt deviation is measured'

@@ -20,6 +20,9 @@ materials:
     c_en: 2.0e6              # five times over critically (README); see the printed-* stages
   fault-rock-printed:   # Table 6.1 exactly as printed (c_en = 2.0e7 N s/m)
     preset: paper-table-6-1
+  fault-rock-compressive:  # the section-7 calibration's contact damping (README, "Calibration")
+    preset: paper-table-6-1
+    c_en: 1.580629e6
   crust-rock:           # Table 4.2.2
     preset: paper-table-4-2-2
 
@@ -115,8 +118,8 @@ stages:
 
   # Section 6.3.2: barriers from the middle (x >= 750 m), one stage per reading and factor
   # (`edem-pipe show pipelines/paper.yaml barrier` lists them). Readings of "C_EDEM and
-  # beta_cr" scaled: `beta`, as written (beta' = s*beta), the reading closest to the paper's
-  # sequence (README); `strain`, the strain to failure (beta' - 1 = s*(beta - 1)).
+  # beta_cr" scaled, literally: `beta`, as written (beta' = s*beta); `strain`, the strain to
+  # failure (beta' - 1 = s*(beta - 1)). The calibrated reading follows them.
   barrier:
     kind: rupture
     needs: [fault-critical, fault-waves-wide]
@@ -137,6 +140,33 @@ stages:
     matrix:
       barrier.scale: *readings
 
+  # The calibrated reading, the default one of the report (pipelines/calibrate-paper.yaml,
+  # README "Calibration"): of the mappings of the printed percentages to the model's strength
+  # searched there (beta or the strain to failure scaled, by 1 + gain*(s - 1), the model handed
+  # on at margin*(beta_cr - 1)), the one nearest to the paper's 2.27 and 1.8 km/s: the strain
+  # reading with gain 2.27, handed on at a margin of 1.04. No setting searched also arrests
+  # the 130% and the random barrier: the calibration says so, and these stages show it.
+  fault-critical-calibrated:
+    kind: critical
+    needs: fault-preshear
+    apply: [beta]
+    cohesion_otherwise: 5.0e9
+    margin: 1.039435
+  barrier-calibrated:
+    kind: rupture
+    needs: [fault-critical-calibrated, fault-waves-wide]
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, scale: [cohesion, strain], gain: 2.266555}
+    matrix:
+      barrier.factor: [1.1, 1.2, 1.3]
+  barrier-random-calibrated:
+    kind: rupture
+    needs: [fault-critical-calibrated, fault-waves-wide]
+    incite: *corner
+    limits: *limits
+    barrier: {start: 750.0, random: [1.0, 1.5], scale: [cohesion, strain], gain: 2.266555}
+
   # The "cohesion and friction angle" reading (6.3.2.1): with tension cracks only, it cannot
   # slow the rupture; one factor shows it.
   barrier-angle-130:
@@ -150,7 +180,7 @@ stages:
   # results/paper/barriers/collected.parquet.
   barriers:
     kind: collect
-    needs: [standard, barrier, barrier-random, barrier-angle-130]
+    needs: [standard, barrier-calibrated, barrier-random-calibrated, barrier, barrier-random, barrier-angle-130]
     figures: [rupture_velocity_m_per_s, vr_over_vp, outcome, arrested, arrest_x_m, front_reach_m,
               tension_cracks, shear_cracks, steps, dt_fraction]
 
@@ -267,14 +297,74 @@ stages:
     limits: *limits
     watch: *watch
 
+  # Section 7 under the calibrated settings (pipelines/calibrate-paper.yaml's best point,
+  # README "Calibration"): pressed up 0.44 m and shortened 3.3% across, handed on at 1.33 C_cr,
+  # contacts damped by c_en = 1.58e6 N s/m. It reproduces the paper's second-crack threshold
+  # (from 9 elements, not from 10 or 100); no setting searched also gives 2.2 km/s with shear
+  # cracks only, or a bilateral swarm: the calibration says so, and these stages show it.
+  compressive-calibrated-fault:
+    kind: lattice
+    material: fault-rock-compressive
+    rows: 5
+    columns: 300
+    radius: 2.5
+  compressive-calibrated-bonds:
+    kind: bond
+    needs: compressive-calibrated-fault
+  compressive-calibrated-press:
+    kind: press
+    needs: compressive-calibrated-bonds
+    displacement: 0.44232
+    rate: 0.5
+    end_columns: follow
+    lateral_strain: 0.033256
+  compressive-calibrated-preshear:
+    kind: preshear
+    needs: compressive-calibrated-press
+    displacement: -4.0
+    rate: 5.0
+    end_columns: follow
+  compressive-calibrated-critical:
+    kind: critical
+    needs: compressive-calibrated-preshear
+    apply: [cohesion]
+    beta_otherwise: 1.05
+    margin: 1.33061
+  compressive-calibrated-standard:
+    kind: rupture
+    needs: [compressive-calibrated-critical, fault-waves-wide]
+    incite: {x: 0.0, z: 0.0, count: 20}
+    limits: *limits
+  second-crack-calibrated:
+    kind: second-crack
+    needs: compressive-calibrated-critical
+    first: {x: 750.0, z: 2.5, count: 1}
+    settle_time: 0.1
+    offsets: [100, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1]
+    limits: *limits
+  crack-swarm-calibrated:
+    kind: crack-swarm
+    needs: compressive-calibrated-critical
+    z: 2.5
+    pairs: [[100.0, 1395.0], [250.0, 1245.0], [400.0, 1095.0], [550.0, 945.0]]
+    settle_time: 0.1
+    trigger: [680.0, 820.0]
+    limits: *limits
+    watch: *watch
+
   # Every case beside the paper's figures: results/paper/summary.md.
   report:
     kind: report
-    needs: [standard, barrier, barrier-random, barrier-angle-130, printed-standard, compressive-standard, second-crack, crack-swarm,
-            crack-swarm-weakened]
+    needs: [standard, barrier-calibrated, barrier-random-calibrated, barrier, barrier-random, barrier-angle-130, printed-standard,
+            compressive-calibrated-standard, second-crack-calibrated, crack-swarm-calibrated, compressive-standard, second-crack,
+            crack-swarm, crack-swarm-weakened]
     title: "Rupture experiments of sections 6 and 7 beside the paper"
     cases:
       - {stage: standard, label: "standard (6.3.1)", paper_velocity: 2760, paper: "2.76 km/s, 0.90 Vp"}
+      - {stage: "barrier-calibrated[factor=1.1]", label: "110% barrier, calibrated reading", paper_velocity: 2270, paper: "2.27 km/s"}
+      - {stage: "barrier-calibrated[factor=1.2]", label: "120% barrier, calibrated reading", paper_velocity: 1800, paper: "1.8 km/s"}
+      - {stage: "barrier-calibrated[factor=1.3]", label: "130% barrier, calibrated reading", paper: "arrested near the barrier"}
+      - {stage: barrier-random-calibrated, label: "random 100-150% barrier, calibrated reading", paper: "zigzag, then arrested inside"}
       - {stage: "barrier[scale=beta,factor=1.1]", label: "110% barrier, beta as written", paper_velocity: 2270, paper: "2.27 km/s"}
       - {stage: "barrier[scale=beta,factor=1.2]", label: "120% barrier, beta as written", paper_velocity: 1800, paper: "1.8 km/s"}
       - {stage: "barrier[scale=beta,factor=1.3]", label: "130% barrier, beta as written", paper: "arrested near the barrier"}
@@ -285,6 +375,9 @@ stages:
       - {stage: "barrier-random[scale=strain]", label: "random barrier, strain to failure", paper: "zigzag, then arrested inside"}
       - {stage: barrier-angle-130, label: "130% barrier, cohesion and friction angle", paper: "arrested near the barrier"}
       - {stage: printed-standard, label: "standard, printed c_en = 2.0e7", paper_velocity: 2760, paper: "2.76 km/s"}
+      - {stage: compressive-calibrated-standard, label: "compressive pore springs (7.2), calibrated", paper_velocity: 2200, paper: "2.2 km/s, no tension cracks"}
+      - {stage: second-crack-calibrated, label: "second crack (7.3.1), calibrated", paper: "propagates from 9 elements, not from 10 or 100"}
+      - {stage: crack-swarm-calibrated, label: "isolated cracks, then trigger (7.3.2), calibrated", paper: "bilateral; reactions rise, then drop"}
       - {stage: compressive-standard, label: "compressive pore springs (7.2)", paper_velocity: 2200, paper: "2.2 km/s, no tension cracks"}
       - {stage: second-crack, label: "second crack (7.3.1)", paper: "propagates from 9 elements, not from 10 or 100"}
       - {stage: crack-swarm, label: "isolated cracks, then trigger (7.3.2)", paper: "bilateral; reactions rise, then drop"}

@@ -67,6 +67,19 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             .on_field("pipeline"),
         ));
     }
+    if let (executor::Executor::Slurm(_), Some(c)) = (
+        &args.executor,
+        loaded
+            .pipeline
+            .stages
+            .iter()
+            .find(|s| s.kind.name == "calibrate"),
+    ) {
+        return Err(CliError::Usage(format!(
+            "stage '{}' is a calibration, whose rounds run on this machine: run it with              --executor local (its evaluations are cached like any stage)",
+            c.name
+        )));
+    }
     // `status` and `--dry-run` print their list once, as the table; a run logs each stage as
     // it settles (to stderr), then prints the table.
     let quiet = args.quiet || args.dry_run || args.json;

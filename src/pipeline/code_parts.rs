@@ -97,6 +97,19 @@ pub const KINDS: &[(&str, Kernel, &[&str])] = &[
     ),
     ("report", Kernel::None, &["report.rs"]),
     ("collect", Kernel::None, &["collect.rs"]),
+    (
+        "calibrate",
+        Kernel::None,
+        &[
+            "calibrate/mod.rs",
+            "calibrate/design.rs",
+            "calibrate/misfit.rs",
+            "calibrate/outcome.rs",
+            "calibrate/params.rs",
+            "calibrate/search.rs",
+            "calibrate/simplex.rs",
+        ],
+    ),
     ("compress", Steps, &["crust/compress.rs"]),
     (
         "shear-box",

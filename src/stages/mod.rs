@@ -13,6 +13,7 @@
 //! - [`figures`]: the paper's figures drawn from a stage's tables;
 //! - [`params`]: parameters, their shared groups and their resolution.
 
+pub mod calibrate;
 pub mod collect;
 pub mod crust;
 pub mod fault;
@@ -97,6 +98,7 @@ pub static REGISTRY: &[StageKind] = &[
     fault::wave_speed::KIND,
     report::KIND,
     collect::KIND,
+    calibrate::KIND,
     crust::compress::KIND,
     crust::shear_box::KIND,
     crust::fracture_by_beta::KIND,

@@ -7,6 +7,7 @@ mod support;
 
 mod accuracy_study;
 mod bad_input;
+mod calibration;
 mod cli_json;
 mod cli_output;
 mod code_fingerprint;

@@ -194,7 +194,7 @@ fn the_summary_table_lists_every_case_beside_the_paper() {
     }
     assert!(md.contains("| 2.76 |"));
     let cases = table(paper(), "report", "cases");
-    assert_eq!(cases.batch.num_rows(), 15);
+    assert_eq!(cases.batch.num_rows(), 22);
 }
 
 #[test]
@@ -207,7 +207,7 @@ fn editing_one_barrier_factor_reruns_only_its_expansions_and_the_report() {
             "barrier.factor: [1.1, 1.25, 1.3]",
             1,
         )
-        .replace("factor=1.2]\"", "factor=1.25]\"");
+        .replace(",factor=1.2]\"", ",factor=1.25]\"");
     assert_ne!(edited, PAPER);
     p.write("pipelines/paper.yaml", &edited);
     let r = p.ok(&["run", "pipelines/paper.yaml", "--only", "report"]);

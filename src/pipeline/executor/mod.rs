@@ -11,6 +11,7 @@
 
 mod backend;
 mod board;
+mod calibration;
 mod diagnostics;
 mod links;
 mod local;
@@ -132,9 +133,34 @@ pub fn run(
     log: &(dyn Fn(&str) + Sync),
     progress: ProgressFn,
 ) -> Result<Vec<StageReport>, RunError> {
+    if calibration::any(pipeline, &options.only) {
+        return calibration::run(pipeline, dag, store, options, log, progress);
+    }
+    execute(pipeline, dag, store, options, log, progress, false)
+}
+
+/// Runs (or plans) the selected stages of `pipeline` on the backend the options choose; a
+/// `nested` run (a calibration's round) keeps no record, history, figures or results links.
+fn execute(
+    pipeline: &Pipeline,
+    dag: &Dag,
+    store: &Store,
+    options: &RunOptions,
+    log: &(dyn Fn(&str) + Sync),
+    progress: ProgressFn,
+    nested: bool,
+) -> Result<Vec<StageReport>, RunError> {
     match &options.executor {
         // a dry run sends nothing anywhere (and so touches no cluster and writes nothing)
-        _ if options.dry_run => schedule(pipeline, dag, store, options, log, &mut backend::Nowhere),
+        _ if options.dry_run => schedule(
+            pipeline,
+            dag,
+            store,
+            options,
+            log,
+            &mut backend::Nowhere,
+            nested,
+        ),
         Executor::Local => {
             let pool = OnceLock::new();
             let context = local::Context {
@@ -148,12 +174,12 @@ pub fn run(
             };
             std::thread::scope(|scope| {
                 let mut backend = local::Local::new(scope, &context);
-                schedule(pipeline, dag, store, options, log, &mut backend)
+                schedule(pipeline, dag, store, options, log, &mut backend, nested)
             })
         }
         Executor::Slurm(slurm) => {
             let mut backend = slurm::Slurm::new(pipeline, store, slurm, log, progress)?;
-            schedule(pipeline, dag, store, options, log, &mut backend)
+            schedule(pipeline, dag, store, options, log, &mut backend, nested)
         }
     }
 }
@@ -168,6 +194,7 @@ fn schedule(
     options: &RunOptions,
     log: &(dyn Fn(&str) + Sync),
     backend: &mut dyn Backend,
+    nested: bool,
 ) -> Result<Vec<StageReport>, RunError> {
     let selected = selection(pipeline, dag, &options.only);
     let last = store.last_run(&pipeline.name);
@@ -240,7 +267,7 @@ fn schedule(
     if let Some(line) = backend.closing() {
         log(&line);
     }
-    finish(pipeline, dag, store, options, log, board, &last)
+    finish(pipeline, dag, store, options, log, board, &last, nested)
 }
 
 /// Books a task the backend finished: its object, or its failure.
@@ -297,7 +324,9 @@ fn settle(
     }
 }
 
-/// After the last stage: the run's record, figures of cached objects, results links, history.
+/// After the last stage: the run's record, figures of cached objects, results links, history
+/// (none of them for a `nested` run).
+#[allow(clippy::too_many_arguments)]
 fn finish(
     pipeline: &Pipeline,
     dag: &Dag,
@@ -306,8 +335,9 @@ fn finish(
     log: &(dyn Fn(&str) + Sync),
     mut board: Board,
     last: &serde_json::Map<String, Value>,
+    nested: bool,
 ) -> Result<Vec<StageReport>, RunError> {
-    if !options.dry_run {
+    if !options.dry_run && !nested {
         let all_cached = board
             .reports
             .values()
@@ -342,7 +372,7 @@ fn finish(
         .iter()
         .filter_map(|s| board.reports.remove(s))
         .collect();
-    if !options.dry_run {
+    if !options.dry_run && !nested {
         record::record_history(pipeline, store, options, &reports)?;
     }
     Ok(reports)

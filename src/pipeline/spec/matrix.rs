@@ -249,7 +249,7 @@ fn check_label(label: &str) -> Result<(), String> {
 
 /// Sets `path` (dotted) in `body` to `value`, making mappings on the way; a named material
 /// met on the way is copied into the stage first.
-fn set_path(
+pub(super) fn set_path(
     body: &mut Mapping,
     path: &str,
     value: Value,

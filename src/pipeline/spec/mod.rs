@@ -30,6 +30,7 @@
 //! and key order change nothing. Errors and rerun reasons name each field as the user wrote
 //! it, at its line and column (`spelling.rs`).
 
+pub mod derive;
 mod materials;
 pub mod matrix;
 mod text;
@@ -48,6 +49,7 @@ use super::budget::{Budget, parse_budget};
 use super::input_error::InputError;
 use super::locate::{KeyIndex, key_position};
 use super::spelling::Spelling;
+use crate::stages::calibrate::params::CalibrateParams;
 use crate::stages::params::{Integration, ParamError, Params, Resolver};
 use crate::stages::{self, StageKind};
 use crate::words::suggestion;
@@ -236,7 +238,7 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
         }
     }
     expand_needs(&mut stages);
-    Ok(Pipeline {
+    let pipeline = Pipeline {
         name,
         name_position: at(&["pipeline"]),
         file: file.to_string(),
@@ -244,7 +246,30 @@ pub fn parse(file: &str, text: &str) -> Result<Pipeline, InputError> {
         stages,
         budget,
         text: Arc::from(text),
-    })
+    };
+    check_calibrations(&pipeline, &index)?;
+    Ok(pipeline)
+}
+
+/// Checks every `calibrate` stage before anything runs (`derive.rs`): it needs nothing by
+/// hand (its evaluations are its needs) and its free parameters make valid stages.
+fn check_calibrations(p: &Pipeline, index: &KeyIndex) -> Result<(), InputError> {
+    for c in p.stages.iter().filter(|s| s.kind.name == "calibrate") {
+        if !c.needs.is_empty() {
+            let at = key_position(index, &["stages", &c.name, "needs"]).unwrap_or(c.position);
+            return Err(InputError::at(
+                &p.file,
+                at,
+                "a calibrate stage needs the evaluations it makes of its cases; it takes no 'needs'",
+            )
+            .in_stage(&c.name)
+            .on_field("needs"));
+        }
+        if let Some(params) = c.params.as_any().downcast_ref::<CalibrateParams>() {
+            derive::check_calibration(p, c, params)?;
+        }
+    }
+    Ok(())
 }
 
 /// The pipeline's `pipeline:` name and `seed:`.

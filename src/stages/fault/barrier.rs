@@ -44,6 +44,18 @@ pub struct BarrierParams {
     pub random: Option<[f64; 2]>,
     /// What it scales (the default reading of the pipeline; see the module comment).
     pub scale: Vec<Scaled>,
+    /// How a ratio maps to the model's strength: the ratio applied is `1 + gain*(s - 1)`
+    /// (1: the ratio as written; a calibration searches it, README "Calibration").
+    #[serde(default = "unit_gain", skip_serializing_if = "is_unit_gain")]
+    pub gain: f64,
+}
+
+fn unit_gain() -> f64 {
+    1.0
+}
+
+fn is_unit_gain(g: &f64) -> bool {
+    *g == 1.0
 }
 
 impl BarrierParams {
@@ -71,6 +83,12 @@ impl BarrierParams {
                     "give exactly one of factor (fixed ratio) and random ([low, high])",
                 ));
             }
+        }
+        if !(self.gain.is_finite() && self.gain > 0.0) {
+            return Err(ParamError::new(
+                &at("gain"),
+                format!("{} must be > 0", self.gain),
+            ));
         }
         if self.scale.is_empty() {
             return Err(ParamError::new(&at("scale"), "name at least one parameter"));
@@ -127,6 +145,7 @@ impl BarrierParams {
                 (None, Some([lo, hi])) => lo + (hi - lo) * uniform(&mut rng),
                 (None, None) => 1.0,
             };
+            let s = 1.0 + self.gain * (s - 1.0);
             pores.set_strength(k, self.scale_for(s, beta, mu));
             inside += 1;
         }
@@ -144,6 +163,7 @@ mod tests {
             factor: Some(1.2),
             random: None,
             scale,
+            gain: 1.0,
         }
     }
 
@@ -160,6 +180,42 @@ mod tests {
         // phi = 45 deg -> 54 deg
         assert!((angle.friction - 54f64.to_radians().tan()).abs() < 1e-12);
         assert_eq!(angle.cohesion, 1.2);
+    }
+
+    #[test]
+    fn a_gain_maps_the_written_ratio_to_the_applied_one() {
+        use crate::kernel::{ElementSet, Material, Motion};
+        let m = Material::paper_table_6_1();
+        let mut e = ElementSet::default();
+        for k in 0..10 {
+            e.push(5.0 * k as f64, 0.0, 2.5, 0, &m, Motion::Free);
+        }
+        // 110% with gain 2.5 is 125% as written
+        let gained = BarrierParams {
+            factor: Some(1.1),
+            gain: 2.5,
+            ..barrier(vec![Scaled::Strain])
+        };
+        let written = BarrierParams {
+            factor: Some(1.25),
+            ..barrier(vec![Scaled::Strain])
+        };
+        let (mut p, mut q) = (PoreSpringSet::bond(&e, &[m]), PoreSpringSet::bond(&e, &[m]));
+        gained.apply(&mut p, &e.x, 1.05, 2.0, 7);
+        written.apply(&mut q, &e.x, 1.05, 2.0, 7);
+        assert!((p.strength_of(5).strain - 1.25).abs() < 1e-12);
+        // the same to rounding (1 + 2.5 * 0.1 is 1.2500000000000002)
+        assert!((p.strength_of(5).strain - q.strength_of(5).strain).abs() < 1e-15);
+        let bad = BarrierParams {
+            gain: 0.0,
+            ..written
+        };
+        assert!(
+            bad.check("barrier")
+                .unwrap_err()
+                .message
+                .contains("must be > 0")
+        );
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //! (`pipeline/code_parts.rs`); the figures' own fingerprint does, and a run redraws the
 //! figures of a cached stage when it changed.
 
+mod calibration;
 mod distributions;
 mod fronts;
 mod maps;
@@ -76,6 +77,7 @@ pub static FIGURES: &[FigureKind] = &[
     series::TRIALS,
     distributions::EVENT_SIZES,
     distributions::RADII,
+    calibration::MISFIT,
 ];
 
 /// The figure kind called `name`.

@@ -110,7 +110,61 @@ fn one(name: &str, column: &str, v: f64) -> Table {
 
 #[test]
 fn every_kind_is_tested_here() {
-    assert_eq!(FIGURES.len(), 14);
+    assert_eq!(FIGURES.len(), 15);
+}
+
+#[test]
+fn a_calibration_draws_its_misfit_against_each_free_parameter() {
+    let points = TableBuilder::new("calibration_points")
+        .strings("phase", ["design", "design", "design", "refine"])
+        .opt_strings(
+            "reading",
+            [Some("beta"), Some("strain"), Some("beta"), Some("strain")],
+        )
+        .meta("free_parameter", "choices")
+        .opt_f64s("gain", [Some(0.5), Some(1.5), Some(2.5), Some(1.6)])
+        .meta("free_parameter", "range")
+        .opt_f64s("misfit", [Some(40.0), Some(3.0), None, Some(0.0)])
+        .opt_bools(
+            "reproduces_all",
+            [Some(false), Some(false), None, Some(true)],
+        )
+        .build();
+    let f = draw("calibration_misfit", &[points], &[], json!({}));
+    check(&f, "reading");
+    assert_eq!(f.panels.len(), 2, "one panel per free parameter");
+    assert!(
+        f.panels[0].title.contains("0 = beta, 1 = strain"),
+        "{}",
+        f.panels[0].title
+    );
+    assert!(f.panels[0].y.log && f.panels[0].y.label.starts_with("1 + misfit"));
+    let gain = &f.panels[1];
+    // the failed point (no misfit) is left out; the one that reproduces every target is ringed
+    let drawn: usize = gain
+        .layers
+        .iter()
+        .map(|l| match &l.mark {
+            crate::report::chart::Mark::Points(p, _) => p.len(),
+            _ => 0,
+        })
+        .sum();
+    assert_eq!(drawn, 3 + 1);
+    assert_eq!(
+        gain.layers[0].label.as_deref(),
+        Some("reproduces every target")
+    );
+    let none = Input {
+        stage: "test",
+        tables: &[],
+        upstream: &[],
+        params: &json!({}),
+    };
+    assert!(
+        (figure_kind("calibration_misfit").unwrap().draw)(&none)
+            .unwrap()
+            .is_none()
+    );
 }
 
 #[test]
