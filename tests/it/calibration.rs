@@ -220,3 +220,48 @@ fn a_dry_run_replays_what_is_cached_and_gc_keeps_every_evaluation() {
     assert!(gc.stdout.contains("removed 0 objects"), "{}", gc.describe());
     assert_eq!(p.objects(), all);
 }
+
+#[test]
+fn the_papers_barrier_calibration_runs_reduced_from_the_shared_paper_cache() {
+    // pipelines/calibrate-paper.yaml as shipped, cut to two points (one per reading); its
+    // preparation stages are paper.yaml's, so they come from the shared paper run's cache
+    let text = include_str!("../../pipelines/calibrate-paper.yaml")
+        .replacen("design: 10", "design: 1", 1)
+        .replacen("evaluations: 60", "evaluations: 2", 1);
+    let p = crate::support::from_paper("calibrate-paper");
+    p.write("pipelines/calibrate-paper.yaml", &text);
+    let r = p.ok(&[
+        "run",
+        "pipelines/calibrate-paper.yaml",
+        "--only",
+        "calibrate-barriers",
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(r.status("fault-preshear"), "cached", "{}", r.describe());
+    let points = table(
+        &p,
+        "calibrate-paper",
+        "calibrate-barriers",
+        "calibration_points",
+    );
+    let c = Columns(&points.batch);
+    assert_eq!(c.strings("reading").unwrap(), ["beta", "strain"]);
+    assert!(c.opt_f64s("misfit").unwrap().iter().all(Option::is_some));
+    let targets = table(
+        &p,
+        "calibrate-paper",
+        "calibrate-barriers",
+        "calibration_targets",
+    );
+    assert_eq!(targets.batch.num_rows(), 6);
+    let verdicts = std::fs::read_to_string(
+        p.dir
+            .join("results/calibrate-paper/calibrate-barriers/verdicts.md"),
+    )
+    .unwrap();
+    assert!(
+        verdicts.contains("2 evaluations (0 failed) of at most 2"),
+        "{verdicts}"
+    );
+}
