@@ -27,11 +27,33 @@ use crate::stages::calibrate::search::{Proposal, Search};
 use crate::tables::Table;
 use crate::tables::summary::value;
 
-/// Whether the run has a calibration to drive: a calibrate stage it selects.
+/// The calibrate stages a run selects (all of them, or those `only` names), in file order.
+fn selected(p: &Pipeline, only: &[String]) -> Vec<usize> {
+    (0..p.stages.len())
+        .filter(|&s| {
+            let stage = &p.stages[s];
+            stage.kind.name == "calibrate" && (only.is_empty() || only.contains(&stage.name))
+        })
+        .collect()
+}
+
+/// Whether the run has a calibration to drive.
 pub(super) fn any(p: &Pipeline, only: &[String]) -> bool {
-    p.stages
-        .iter()
-        .any(|s| s.kind.name == "calibrate" && (only.is_empty() || only.contains(&s.name)))
+    !selected(p, only).is_empty()
+}
+
+/// A calibrate stage's parameters.
+fn params_of(stage: &Stage) -> Result<&CalibrateParams, RunError> {
+    stage
+        .params
+        .as_any()
+        .downcast_ref::<CalibrateParams>()
+        .ok_or_else(|| {
+            RunError::Io(std::io::Error::other(format!(
+                "stage '{}' is not a calibration",
+                stage.name
+            )))
+        })
 }
 
 /// Runs the pipeline, its calibrations first (see the module comment).
@@ -45,14 +67,7 @@ pub(super) fn run(
 ) -> Result<Vec<StageReport>, RunError> {
     let mut augmented = pipeline.clone();
     let mut from_rounds: HashMap<String, StageReport> = HashMap::new();
-    let calibrations: Vec<usize> = (0..pipeline.stages.len())
-        .filter(|&s| {
-            let st = &pipeline.stages[s];
-            st.kind.name == "calibrate"
-                && (options.only.is_empty() || options.only.contains(&st.name))
-        })
-        .collect();
-    for c in calibrations {
+    for c in selected(pipeline, &options.only) {
         let (needs, trace) = calibrate(
             pipeline,
             &mut augmented,
@@ -64,24 +79,11 @@ pub(super) fn run(
             &mut from_rounds,
         )?;
         let stage = &mut augmented.stages[c];
-        let mut params = stage
-            .params
-            .as_any()
-            .downcast_ref::<CalibrateParams>()
-            .cloned()
-            .ok_or_else(|| {
-                RunError::Io(std::io::Error::other(
-                    "a calibrate stage without its parameters",
-                ))
-            })?;
+        let mut params = params_of(stage)?.clone();
         params.trace = trace;
-        stage.needs = needs;
-        let mut canonical = params.canonical();
-        if let serde_json::Value::Object(m) = &mut canonical {
-            m.insert("needs".into(), serde_json::json!(stage.needs));
-        }
-        stage.canonical = canonical;
+        stage.canonical = params.canonical();
         stage.params = Arc::new(params);
+        stage.set_needs(needs);
     }
     let final_dag =
         dag::build(&augmented).map_err(|e| RunError::Io(std::io::Error::other(e.to_string())))?;
@@ -131,15 +133,7 @@ fn calibrate(
     let stage: &Stage = &pipeline.stages[c];
     let name = stage.name.clone();
     let shared = crate::stages::calibrate::evaluations(&name);
-    let params = stage
-        .params
-        .as_any()
-        .downcast_ref::<CalibrateParams>()
-        .ok_or_else(|| {
-            RunError::Io(std::io::Error::other(
-                "a calibrate stage without its parameters",
-            ))
-        })?;
+    let params = params_of(stage)?;
     let input = |e: crate::pipeline::input_error::InputError| {
         RunError::Io(std::io::Error::other(e.to_string()))
     };

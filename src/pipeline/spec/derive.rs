@@ -108,12 +108,7 @@ impl<'a> Deriver<'a> {
             &self.resolver,
             &[],
         )?;
-        stage.needs = needs;
-        if stage.kind.names_upstream
-            && let serde_json::Value::Object(m) = &mut stage.canonical
-        {
-            m.insert("needs".into(), serde_json::json!(stage.needs));
-        }
+        stage.set_needs(needs);
         stage.matrix = Some(MatrixPoint {
             base: crate::stages::calibrate::evaluations(calibration),
             values: vec![
@@ -228,31 +223,21 @@ pub fn evaluation(
         }
         sets.push((name.clone(), fields));
     }
-    // remade: the cases, the stages set, and every stage between the two
-    let mut remade: HashSet<String> = params
-        .cases
+    // remade: the cases, and every stage a case needs that needs a stage set (or is one)
+    let remade: HashSet<&str> = p
+        .stages
         .iter()
-        .cloned()
-        .chain(set_stages.iter().cloned())
+        .map(|s| s.name.as_str())
+        .filter(|n| {
+            params.cases.iter().any(|c| c == n)
+                || (upstream_of_cases.contains(*n)
+                    && set_stages.iter().any(|t| depends_on(p, n, t)))
+        })
         .collect();
-    loop {
-        let before = remade.len();
-        for s in &p.stages {
-            if upstream_of_cases.contains(&s.name)
-                && s.needs.iter().any(|n| remade.contains(n))
-                && set_stages.iter().any(|t| depends_on(p, &s.name, t))
-            {
-                remade.insert(s.name.clone());
-            }
-        }
-        if remade.len() == before {
-            break;
-        }
-    }
     let stages: Vec<String> = p
         .stages
         .iter()
-        .filter(|s| remade.contains(&s.name))
+        .filter(|s| remade.contains(s.name.as_str()))
         .map(|s| s.name.clone())
         .collect();
     Ok(Evaluation { stages, sets })

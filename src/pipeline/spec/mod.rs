@@ -129,6 +129,17 @@ impl Stage {
         }
     }
 
+    /// Sets the stages it needs; a kind whose results name them (`collect`, `calibrate`) has
+    /// them in its canonical parameters too, so that a renamed upstream reruns it.
+    pub fn set_needs(&mut self, needs: Vec<String>) {
+        self.needs = needs;
+        if self.kind.names_upstream
+            && let serde_json::Value::Object(m) = &mut self.canonical
+        {
+            m.insert("needs".into(), serde_json::json!(self.needs));
+        }
+    }
+
     /// The name its seed derives from: its own, or its matrix's (`spec/matrix.rs`).
     pub fn seed_name(&self) -> &str {
         self.matrix.as_ref().map_or(&self.name, |m| &m.seed_name)
@@ -437,18 +448,14 @@ fn expand_needs(stages: &mut [Stage]) {
         }
     }
     for s in stages.iter_mut() {
-        s.needs = std::mem::take(&mut s.needs)
+        let needs = std::mem::take(&mut s.needs)
             .into_iter()
             .flat_map(|n| match by_base.get(&n) {
                 Some(all) if !names.contains(&n) => all.clone(),
                 _ => vec![n],
             })
             .collect();
-        if s.kind.names_upstream
-            && let serde_json::Value::Object(m) = &mut s.canonical
-        {
-            m.insert("needs".into(), serde_json::json!(s.needs));
-        }
+        s.set_needs(needs);
     }
 }
 

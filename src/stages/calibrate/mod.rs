@@ -336,26 +336,13 @@ fn parameters_table(p: &CalibrateParams, points: &[Evaluated]) -> Table {
         .collect();
     let low: Vec<Option<f64>> = p.free.values().map(|f| f.range.map(|r| r[0])).collect();
     let high: Vec<Option<f64>> = p.free.values().map(|f| f.range.map(|r| r[1])).collect();
-    let span_of = |n: &str| -> (Option<f64>, Option<f64>) {
-        let v: Vec<f64> = all
-            .iter()
-            .filter_map(|e| e.trace.values.get(n).copied())
-            .collect();
-        if v.is_empty() {
-            (None, None)
-        } else {
-            (
-                v.iter().copied().reduce(f64::min),
-                v.iter().copied().reduce(f64::max),
-            )
-        }
-    };
     let words: Vec<String> = spans
         .iter()
-        .map(|(_, w, pinned)| {
+        .map(|sp| {
+            let w = &sp.words;
             if all.is_empty() {
                 "no setting tried reproduces every target at once".to_string()
-            } else if *pinned {
+            } else if sp.pinned {
                 format!("determined: {w}")
             } else {
                 format!("not determined by the targets: {w}")
@@ -380,8 +367,14 @@ fn parameters_table(p: &CalibrateParams, points: &[Evaluated]) -> Table {
         .opt_f64s("low", low)
         .opt_f64s("high", high)
         .opt_strings("best", best_setting)
-        .opt_f64s("reproducing_low", names.iter().map(|n| span_of(n).0))
-        .opt_f64s("reproducing_high", names.iter().map(|n| span_of(n).1))
+        .opt_f64s(
+            "reproducing_low",
+            spans.iter().map(|sp| sp.span.map(|s| s.0)),
+        )
+        .opt_f64s(
+            "reproducing_high",
+            spans.iter().map(|sp| sp.span.map(|s| s.1)),
+        )
         .strings("identifiability", &words)
         .build()
 }

@@ -92,25 +92,45 @@ pub fn settings(p: &CalibrateParams, t: &TracePoint) -> String {
         .join(", ")
 }
 
-/// How the points `among` pin each free parameter: (name, words).
-pub fn spread(p: &CalibrateParams, among: &[&Evaluated]) -> Vec<(String, String, bool)> {
+/// How a set of points pins one free parameter.
+pub struct Spread {
+    /// The parameter.
+    pub name: String,
+    /// The span in words (`1.2 to 3.4 (25% of the range 1 to 10)`, `beta or strain`).
+    pub words: String,
+    /// Whether the points agree (one choice; at most [`ONE_SETTING`] of the range).
+    pub pinned: bool,
+    /// The lowest and highest value among them, for a continuous parameter with points.
+    pub span: Option<(f64, f64)>,
+}
+
+/// How the points `among` pin each free parameter.
+pub fn spread(p: &CalibrateParams, among: &[&Evaluated]) -> Vec<Spread> {
     p.free
         .iter()
         .map(|(name, f)| {
+            let name = name.clone();
             if let Some([lo, hi]) = f.range {
                 let values: Vec<f64> = among
                     .iter()
-                    .filter_map(|e| e.trace.values.get(name).copied())
+                    .filter_map(|e| e.trace.values.get(&name).copied())
                     .collect();
-                let (a, b) = values
+                let span = values
                     .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                        (a.min(v), b.max(v))
-                    });
+                    .copied()
+                    .reduce(f64::min)
+                    .zip(values.iter().copied().reduce(f64::max));
+                let Some((a, b)) = span else {
+                    let words = "no point".to_string();
+                    return Spread {
+                        name,
+                        words,
+                        pinned: false,
+                        span,
+                    };
+                };
                 let share = (f.coordinate(b) - f.coordinate(a)).abs();
-                let words = if values.is_empty() {
-                    "no point".to_string()
-                } else if values.len() == 1 {
+                let words = if values.len() == 1 {
                     format!("{} (one point)", significant(a, 4))
                 } else {
                     format!(
@@ -122,15 +142,26 @@ pub fn spread(p: &CalibrateParams, among: &[&Evaluated]) -> Vec<(String, String,
                         significant(hi, 4)
                     )
                 };
-                (name.clone(), words, share <= ONE_SETTING)
+                Spread {
+                    name,
+                    words,
+                    pinned: share <= ONE_SETTING,
+                    span,
+                }
             } else {
                 let mut seen: Vec<&str> = among
                     .iter()
-                    .filter_map(|e| e.trace.choices.get(name).map(String::as_str))
+                    .filter_map(|e| e.trace.choices.get(&name).map(String::as_str))
                     .collect();
                 seen.sort();
                 seen.dedup();
-                (name.clone(), seen.join(" or "), seen.len() <= 1)
+                let (words, pinned) = (seen.join(" or "), seen.len() <= 1);
+                Spread {
+                    name,
+                    words,
+                    pinned,
+                    span: None,
+                }
             }
         })
         .collect()
@@ -165,7 +196,7 @@ pub fn verdict(p: &CalibrateParams, points: &[Evaluated], k: usize) -> String {
         .iter()
         .min_by(|a, b| a.scores[k].misfit.total_cmp(&b.scores[k].misfit))
         .expect("not empty");
-    if spread.iter().all(|(_, _, pinned)| *pinned) {
+    if spread.iter().all(|s| s.pinned) {
         format!(
             "reproduced under one setting: {} ({} = {}, wanted {}; {} of {} points)",
             settings(p, best.trace),
@@ -176,7 +207,10 @@ pub fn verdict(p: &CalibrateParams, points: &[Evaluated], k: usize) -> String {
             points.len()
         )
     } else {
-        let ranges: Vec<String> = spread.iter().map(|(n, w, _)| format!("{n} {w}")).collect();
+        let ranges: Vec<String> = spread
+            .iter()
+            .map(|s| format!("{} {}", s.name, s.words))
+            .collect();
         format!(
             "reproduced by several settings ({} of {} points): {}",
             reproducing.len(),
@@ -244,7 +278,13 @@ pub fn document(
             all.len(),
             points.len()
         ));
-        for (name, words, pinned) in spread(p, &all) {
+        for Spread {
+            name,
+            words,
+            pinned,
+            ..
+        } in spread(p, &all)
+        {
             let how = if pinned {
                 "determined"
             } else {
