@@ -21,6 +21,8 @@ use super::material::ContactConstants;
 pub struct PairGeometry {
     /// R_ij, distance between centres (2.2.2), m.
     pub distance: f64,
+    /// 1/R_ij, 1/m (0 for coincident centres).
+    pub inverse_distance: f64,
     /// cos a_ij (2.2.3): the x component of the unit vector from i to j.
     pub nx: f64,
     /// sin a_ij (2.2.3): the z component of the unit vector from i to j.
@@ -38,13 +40,16 @@ impl PairGeometry {
     #[inline(always)]
     pub fn new(dx: f64, dz: f64, ddx: f64, ddz: f64, rotation_increment: f64) -> PairGeometry {
         let distance = (dx * dx + dz * dz).sqrt();
+        // one division for the direction and the pore spring's L/R
+        let inverse_distance = if distance > 0.0 { 1.0 / distance } else { 0.0 };
         let (nx, nz) = if distance > 0.0 {
-            (dx / distance, dz / distance)
+            (dx * inverse_distance, dz * inverse_distance)
         } else {
             (1.0, 0.0)
         };
         PairGeometry {
             distance,
+            inverse_distance,
             nx,
             nz,
             approach: ddx * nx + ddz * nz,                   // (2.2.4a)
@@ -106,7 +111,7 @@ pub fn element_contact<const FRICTION: bool, const DASHPOT: bool, const ENERGY: 
     energy: &mut PairEnergy,
 ) -> (f64, f64) {
     if overlap < 0.0 {
-        if ENERGY && FRICTION && constants.shear_stiffness > 0.0 {
+        if ENERGY && FRICTION && *shear_history != 0.0 && constants.shear_stiffness > 0.0 {
             // it held f_es^2/(2 k_es) at the step before, and its force there worked over the
             // half step after it (-f_es * slip / 2, the leapfrog's trapezoid): both are lost
             energy.friction += spring_energy(*shear_history, constants.shear_stiffness)

@@ -5,13 +5,14 @@
 use rayon::prelude::*;
 
 use super::elements::{ElementSet, Motion};
-use super::energy::ElementEnergy;
+use super::energy::{BLOCK, ElementEnergy};
 use super::integrators::Integrator;
 use super::neighbours::GatherList;
 use super::pair_pass::chunk_len;
 
-/// The least elements per rayon task (see `pair_pass::chunk_len`).
-pub const MIN_ELEMENTS_PER_TASK: usize = 4096;
+/// The least elements per rayon task (see `pair_pass::chunk_len`, `MIN_PAIRS_PER_TASK`: both
+/// were divided by eight together).
+pub const MIN_ELEMENTS_PER_TASK: usize = 512;
 
 /// What the element pass reads besides the elements.
 pub struct ElementInputs<'a> {
@@ -33,8 +34,8 @@ pub struct ElementInputs<'a> {
 
 /// Sums, integrates, and returns the largest squared displacement since the last neighbour
 /// build. `force` receives each element's pair resultant [FX, FZ, M] (the reactions, without
-/// body forces). `ENERGY` true writes each element's share of the ledger to `energy` (see
-/// `energy.rs`).
+/// body forces). `ENERGY` true adds the elements' shares of the ledger into `sums`, one per
+/// [`BLOCK`] of elements (see `energy.rs`).
 pub fn element_pass<
     const PAPER: bool,
     const ROT: bool,
@@ -45,7 +46,7 @@ pub fn element_pass<
     input: &ElementInputs,
     elements: &mut ElementSet,
     force: &mut [[f64; 3]],
-    energy: &mut [ElementEnergy],
+    sums: &mut [ElementEnergy],
 ) -> f64 {
     let ElementSet {
         x,
@@ -85,14 +86,14 @@ pub fn element_pass<
         step_dphi.par_chunks_mut(c),
         motion.par_chunks_mut(c),
         force.par_chunks_mut(c),
-        energy.par_chunks_mut(c),
+        sums.par_chunks_mut(c / BLOCK),
     )
         .into_par_iter()
         .enumerate()
         .map(
             |(
                 chunk,
-                (xs, zs, phis, vxs, vzs, omegas, sdxs, sdzs, sdphis, motions, forces, energies),
+                (xs, zs, phis, vxs, vzs, omegas, sdxs, sdzs, sdphis, motions, forces, sums),
             )| {
                 let mut moved = 0.0f64;
                 let n = xs.len();
@@ -103,7 +104,6 @@ pub fn element_pass<
                     sdphis.len(),
                     motions.len(),
                     forces.len(),
-                    energies.len(),
                 ];
                 // Equal lengths, checked once, let the compiler drop the per-element checks.
                 assert!(lengths.iter().chain(&more).all(|&l| l == n));
@@ -114,6 +114,7 @@ pub fn element_pass<
                 );
                 let (mass, inertia) = (&mass[first..first + n], &inertia[first..first + n]);
                 let offsets = &offsets[first..first + n + 1];
+                let mut block = ElementEnergy::default();
                 for l in 0..n {
                     let (x, z, phi) = (&mut xs[l], &mut zs[l], &mut phis[l]);
                     let (vx, vz, omega) = (&mut vxs[l], &mut vzs[l], &mut omegas[l]);
@@ -131,14 +132,15 @@ pub fn element_pass<
                     // The ledger's view of the step before it is taken.
                     let (vx_old, vz_old, omega_old) = (*vx, *vz, *omega);
                     let (sdx_old, sdz_old, sdphi_old) = (*sdx, *sdz, *sdphi);
-                    let mut share = ElementEnergy::default();
+                    // The ledger's shares go straight into the block's sums (`energy.rs`).
+                    let acc = &mut block;
                     match motion {
                         Motion::Prescribed { vx: px, vz: pz } => {
                             if ENERGY {
                                 // The support pushes the model with -F (the reaction F is the
                                 // model's force on it), over the trapezoidal displacement.
-                                share.before.support_work = -0.5 * (fx * sdx_old + fz * sdz_old);
-                                share.after.support_work = -0.5 * (fx * *px + fz * *pz) * dt;
+                                acc.before.support_work += -0.5 * (fx * sdx_old + fz * sdz_old);
+                                acc.after.support_work += -0.5 * (fx * *px + fz * *pz) * dt;
                             }
                             *vx = *px;
                             *vz = *pz;
@@ -148,18 +150,18 @@ pub fn element_pass<
                             *sdphi = 0.0;
                         }
                         Motion::Free | Motion::Anchored(_) => {
-                            let mut anchor_damping = (0.0, 0.0, 0.0, 0.0);
+                            let mut anchor_damping = None;
                             if let Motion::Anchored(a) = motion {
                                 let (ux, uz) = (*x - a.x, *z - a.z);
                                 let (cx, cz) = (a.damping * (*vx - a.vx), a.damping * (*vz - a.vz));
                                 fx -= a.stiffness * ux + cx;
                                 fz -= a.stiffness * uz + cz;
                                 if ENERGY {
-                                    share.anchor_strain = 0.5 * a.stiffness * (ux * ux + uz * uz);
+                                    acc.anchor_strain += 0.5 * a.stiffness * (ux * ux + uz * uz);
                                     let w = -0.5 * a.stiffness * (ux * a.vx + uz * a.vz) * dt;
-                                    share.before.anchor_work = w;
-                                    share.after.anchor_work = w;
-                                    anchor_damping = (cx, cz, a.vx, a.vz);
+                                    acc.before.anchor_work += w;
+                                    acc.after.anchor_work += w;
+                                    anchor_damping = Some((cx, cz, a.vx, a.vz));
                                 }
                                 a.x += a.vx * dt;
                                 a.z += a.vz * dt;
@@ -183,8 +185,8 @@ pub fn element_pass<
                             if ENERGY {
                                 if GRAVITY {
                                     let w = -0.5 * m * input.gravity;
-                                    share.before.gravity_work = w * sdz_old;
-                                    share.after.gravity_work = w * *sdz;
+                                    acc.before.gravity_work += w * sdz_old;
+                                    acc.after.gravity_work += w * *sdz;
                                 }
                                 // A damping force F_d now, over half the last displacement and
                                 // half the next.
@@ -203,32 +205,35 @@ pub fn element_pass<
                                     let i_rot = if ROT { inertia[l] } else { 0.0 };
                                     (dfx, dfz, dm) = (eta * m * dx, eta * m * dz, eta * i_rot * dw);
                                 }
-                                let (cx, cz, avx, avz) = anchor_damping;
-                                let half = |ux: f64, uz: f64, uphi: f64| {
-                                    0.5 * (dfx * ux
-                                        + dfz * uz
-                                        + dm * uphi
-                                        + cx * (ux - avx * dt)
-                                        + cz * (uz - avz * dt))
-                                };
-                                share.before.damping = half(sdx_old, sdz_old, sdphi_old);
-                                share.after.damping = half(*sdx, *sdz, *sdphi);
-                                // the anchor dashpot's force -c (v - v_a) works on the element
-                                // over its displacement: over the part relative to the anchor it
-                                // dissipates (above), over the anchor's own motion it is work the
-                                // moving anchor puts in, half a step each side
-                                let dashpot_work = -0.5 * (cx * avx + cz * avz) * dt;
-                                share.before.anchor_work += dashpot_work;
-                                share.after.anchor_work += dashpot_work;
-                                share.kinetic = 0.5 * m * (vx_old * *vx + vz_old * *vz);
+                                if DAMPING || anchor_damping.is_some() {
+                                    let (cx, cz, avx, avz) = anchor_damping.unwrap_or_default();
+                                    let half = |ux: f64, uz: f64, uphi: f64| {
+                                        0.5 * (dfx * ux
+                                            + dfz * uz
+                                            + dm * uphi
+                                            + cx * (ux - avx * dt)
+                                            + cz * (uz - avz * dt))
+                                    };
+                                    acc.before.damping += half(sdx_old, sdz_old, sdphi_old);
+                                    acc.after.damping += half(*sdx, *sdz, *sdphi);
+                                    // the anchor dashpot's force -c (v - v_a) works on the
+                                    // element over its displacement: over the part relative to
+                                    // the anchor it dissipates (above), over the anchor's own
+                                    // motion it is work the moving anchor puts in, half a step
+                                    // each side
+                                    let dashpot_work = -0.5 * (cx * avx + cz * avz) * dt;
+                                    acc.before.anchor_work += dashpot_work;
+                                    acc.after.anchor_work += dashpot_work;
+                                }
+                                acc.kinetic += 0.5 * m * (vx_old * *vx + vz_old * *vz);
                                 if ROT {
-                                    share.rotational = 0.5 * inertia[l] * omega_old * *omega;
+                                    acc.rotational += 0.5 * inertia[l] * omega_old * *omega;
                                 }
                             }
                         }
                     }
-                    if ENERGY {
-                        energies[l] = share;
+                    if ENERGY && ((l + 1).is_multiple_of(BLOCK) || l + 1 == n) {
+                        sums[l / BLOCK] = std::mem::take(&mut block);
                     }
                     // (2.3.5)
                     *x += *sdx;

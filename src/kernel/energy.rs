@@ -26,10 +26,13 @@
 //!   leapfrog takes it (`pore_law::pore_spring`).
 //!
 //! Balance: (kinetic + strain) - (initial + work in - dissipated), reported absolute and relative
-//! to the largest of the energies involved. All sums are in index order on one thread: the same
-//! bits for any thread count.
+//! to the largest of the energies involved. The passes add their pairs and elements up in blocks
+//! of [`BLOCK`] in index order, while they compute them, and the ledger adds the blocks up in
+//! order: the same bits for any thread count, and nothing per pair written to memory but what
+//! the next step needs ([`BondCarry`], [`DashpotCarry`]).
 
-/// One pair's share of the ledger in one step.
+/// One pair's share of the ledger in one step, added up in the pass that computes the pair
+/// (into its block's [`PairSums`]); never stored per pair.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PairEnergy {
     /// Strain of the element contact, J.
@@ -39,16 +42,10 @@ pub struct PairEnergy {
     /// Dissipated by its dashpots over the half step before, J: half their force times the
     /// last step's relative motion.
     pub dashpot_before: f64,
-    /// Dissipated by its dashpots over the half step after, J (set after the element pass).
-    pub dashpot_after: f64,
-    /// Normal dashpot force, N (compression positive), for `dashpot_after`.
+    /// Normal dashpot force, N (compression positive), for the half step after.
     pub dashpot_normal_force: f64,
-    /// Shear dashpot force, N, for `dashpot_after`.
+    /// Shear dashpot force, N, for the half step after.
     pub dashpot_shear_force: f64,
-    /// The pair's direction at this step.
-    pub nx: f64,
-    /// The pair's direction at this step.
-    pub nz: f64,
     /// Dissipated by friction in this step, J.
     pub friction: f64,
     /// Released by a pore spring cracking in this step, J.
@@ -68,15 +65,95 @@ impl PairEnergy {
         self.dashpot_before += 0.5 * (normal_force * approach + shear_force * slip);
     }
 
-    /// The work of its dashpot forces over the step after, from the elements' new increments
-    /// (i's minus j's, `ddx`, `ddz`, and r_i dphi_i + r_j dphi_j): half of it is dissipated
-    /// in the half step after.
+    /// What the pair's dashpots need at the next step to book their work over the half step
+    /// after this one, with (nx, nz) the pair's direction now.
     #[inline(always)]
-    pub fn close(&mut self, ddx: f64, ddz: f64, rotation: f64) {
-        let approach = ddx * self.nx + ddz * self.nz;
-        let slip = -ddx * self.nz + ddz * self.nx + rotation;
-        self.dashpot_after =
-            0.5 * (self.dashpot_normal_force * approach + self.dashpot_shear_force * slip);
+    pub fn dashpot_carry(&self, nx: f64, nz: f64) -> DashpotCarry {
+        let (f_n, f_s) = (self.dashpot_normal_force, self.dashpot_shear_force);
+        DashpotCarry {
+            x: f_n * nx - f_s * nz,
+            z: f_n * nz + f_s * nx,
+            shear: f_s,
+        }
+    }
+}
+
+/// A pair's dashpot forces of one step, kept for the next: with the next step's increments
+/// (i's minus j's, and r_i dphi_i + r_j dphi_j) they give the work over the half step after,
+/// 1/2 (f_n du_n + f_s du_s) = 1/2 (x ddx + z ddz + shear rotation).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DashpotCarry {
+    /// f_n nx - f_s nz, N.
+    pub x: f64,
+    /// f_n nz + f_s nx, N.
+    pub z: f64,
+    /// f_s, N.
+    pub shear: f64,
+}
+
+impl DashpotCarry {
+    /// Half the work of these forces over the increments (`ddx`, `ddz`, `rotation`), J.
+    #[inline(always)]
+    pub fn half_work(&self, ddx: f64, ddz: f64, rotation: f64) -> f64 {
+        0.5 * (self.x * ddx + self.z * ddz + self.shear * rotation)
+    }
+}
+
+/// What a pore spring carries from one step to the next for the ledger.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BondCarry {
+    /// Its dashpots.
+    pub dashpot: DashpotCarry,
+    /// Its strain, J (NaN: not known, as for a spring set since).
+    pub strain: f64,
+    /// Its shear displacement s while intact, m.
+    pub shear_strain: f64,
+}
+
+impl BondCarry {
+    /// A spring whose last step is not known.
+    pub const UNKNOWN: BondCarry = BondCarry {
+        dashpot: DashpotCarry {
+            x: 0.0,
+            z: 0.0,
+            shear: 0.0,
+        },
+        strain: f64::NAN,
+        shear_strain: f64::NAN,
+    };
+}
+
+/// Pairs per block of the ledger's sums: a pass adds its pairs (elements) up block by block,
+/// in index order, and the ledger adds the blocks up in order. A rayon task takes whole
+/// blocks, so the sums are the same bits for any thread count.
+pub const BLOCK: usize = 256;
+
+/// The ledger's sums over one block of pairs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairSums {
+    /// Element contacts' strain, J.
+    pub element_strain: f64,
+    /// Pore springs' strain, J.
+    pub pore_strain: f64,
+    /// Dashpots over the half step before, J.
+    pub dashpot_before: f64,
+    /// Dashpots over the half step after the last step, J (closed in this step).
+    pub dashpot_after_last: f64,
+    /// Friction, J.
+    pub friction: f64,
+    /// Released by cracks, J.
+    pub released: f64,
+}
+
+impl PairSums {
+    /// Adds one pair's share.
+    #[inline(always)]
+    pub fn add(&mut self, e: &PairEnergy) {
+        self.element_strain += e.element_strain;
+        self.pore_strain += e.pore_strain;
+        self.dashpot_before += e.dashpot_before;
+        self.friction += e.friction;
+        self.released += e.released;
     }
 }
 
@@ -120,6 +197,18 @@ pub struct ElementEnergy {
     pub after: ElementFlows,
 }
 
+impl ElementEnergy {
+    /// Adds another share (an element's to its block's sum).
+    #[inline(always)]
+    pub fn add(&mut self, o: &ElementEnergy) {
+        self.kinetic += o.kinetic;
+        self.rotational += o.rotational;
+        self.anchor_strain += o.anchor_strain;
+        self.before.add(&o.before);
+        self.after.add(&o.after);
+    }
+}
+
 /// The flows an element computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ElementFlows {
@@ -131,6 +220,16 @@ pub struct ElementFlows {
     pub anchor_work: f64,
     /// Dissipated by global damping and an anchor dashpot, J.
     pub damping: f64,
+}
+
+impl ElementFlows {
+    #[inline(always)]
+    fn add(&mut self, o: &ElementFlows) {
+        self.support_work += o.support_work;
+        self.gravity_work += o.gravity_work;
+        self.anchor_work += o.anchor_work;
+        self.damping += o.damping;
+    }
 }
 
 /// The flows of one step (or their running sums).
@@ -195,8 +294,8 @@ pub struct EnergyLedger {
     pub flows: Flows,
     /// Most |stored| or |flow| seen, J: the scale of the relative balance error.
     pub scale: f64,
-    first_before: Flows,
-    sum: Flows,
+    /// The elements' flows over the half step after the last step, counted at the next.
+    after_last: Flows,
 }
 
 impl EnergyLedger {
@@ -219,62 +318,60 @@ impl EnergyLedger {
         }
     }
 
-    /// Records step n from its pair and element shares, summed in index order. The pairs'
-    /// dashpot work over the half step after is taken from `after_increment(k)`, pair k's new
-    /// relative increments (i's minus j's: dx, dz, and r_i dphi_i + r_j dphi_j), asked only of
-    /// pairs whose dashpots pushed.
+    /// Records step n from the block sums of its pairs and elements (each in index order; the
+    /// blocks are added in order).
     ///
     /// A force acting at step k does work over half of the step before and half of the step
-    /// after (the trapezoidal rule): between the first step n0 and the latest n, the half
-    /// before n0 and the half after n are not counted. A crack and a capped friction spring
-    /// change the stored energy at step k itself, so they count wholly before.
-    pub fn record(
-        &mut self,
-        pairs: &mut [PairEnergy],
-        mut after_increment: impl FnMut(usize) -> (f64, f64, f64),
-        elements: &[ElementEnergy],
-    ) {
-        let mut stored = [0.0f64; 5];
-        let (mut before, mut after) = (Flows::default(), Flows::default());
-        for (k, p) in pairs.iter_mut().enumerate() {
-            if p.dashpot_normal_force != 0.0 || p.dashpot_shear_force != 0.0 {
-                let (ddx, ddz, rotation) = after_increment(k);
-                p.close(ddx, ddz, rotation);
-            }
-            stored[0] += p.element_strain;
-            stored[1] += p.pore_strain;
-            before.dashpot += p.dashpot_before;
-            after.dashpot += p.dashpot_after;
-            before.friction += p.friction;
-            before.released += p.released;
+    /// after (the trapezoidal rule). Between the first step n0 and the latest n the flows are
+    /// therefore the halves before steps n0+1..n and the halves after steps n0..n-1: the half
+    /// after step k is added at step k+1, the elements' from what they gave at step k, the
+    /// pairs' dashpots from the increments of step k that the pass of step k+1 reads
+    /// ([`PairSums::dashpot_after_last`]). A crack and a capped friction spring change the
+    /// stored energy at step k itself, so they count wholly before.
+    pub fn record(&mut self, pairs: &[PairSums], elements: &[ElementEnergy]) {
+        let mut p = PairSums::default();
+        for b in pairs {
+            p.element_strain += b.element_strain;
+            p.pore_strain += b.pore_strain;
+            p.dashpot_before += b.dashpot_before;
+            p.dashpot_after_last += b.dashpot_after_last;
+            p.friction += b.friction;
+            p.released += b.released;
         }
-        for e in elements {
-            stored[2] += e.kinetic;
-            stored[3] += e.rotational;
-            stored[4] += e.anchor_strain;
-            for (f, side) in [(&mut before, &e.before), (&mut after, &e.after)] {
-                f.support_work += side.support_work;
-                f.gravity_work += side.gravity_work;
-                f.anchor_work += side.anchor_work;
-                f.damping += side.damping;
-            }
+        let mut e = ElementEnergy::default();
+        for b in elements {
+            e.add(b);
         }
-        self.element_strain = stored[0];
-        self.pore_strain = stored[1];
-        self.kinetic = stored[2];
-        self.rotational = stored[3];
-        self.anchor_strain = stored[4];
+        self.element_strain = p.element_strain;
+        self.pore_strain = p.pore_strain;
+        self.kinetic = e.kinetic;
+        self.rotational = e.rotational;
+        self.anchor_strain = e.anchor_strain;
         if self.steps == 0 {
             self.initial = self.stored();
-            self.first_before = before;
+        } else {
+            let before = Flows {
+                support_work: e.before.support_work,
+                gravity_work: e.before.gravity_work,
+                anchor_work: e.before.anchor_work,
+                dashpot: p.dashpot_before,
+                damping: e.before.damping,
+                friction: p.friction,
+                released: p.released,
+            };
+            let mut after_last = self.after_last;
+            after_last.dashpot += p.dashpot_after_last;
+            self.flows.add(&before, 1.0);
+            self.flows.add(&after_last, 1.0);
         }
-        self.sum.add(&before, 1.0);
-        self.sum.add(&after, 1.0);
+        self.after_last = Flows {
+            support_work: e.after.support_work,
+            gravity_work: e.after.gravity_work,
+            anchor_work: e.after.anchor_work,
+            damping: e.after.damping,
+            ..Flows::default()
+        };
         self.steps += 1;
-        let mut flows = self.sum;
-        flows.add(&self.first_before, -1.0);
-        flows.add(&after, -1.0);
-        self.flows = flows;
         let f = &self.flows;
         self.scale = [
             self.scale,
@@ -295,17 +392,17 @@ mod tests {
     #[test]
     fn the_half_before_the_first_step_and_after_the_last_are_not_counted() {
         let mut l = EnergyLedger::default();
-        let d = |x: f64| PairEnergy {
+        // a dashpot doing x/2 before step k and x/2 after it, the after half closed at k + 1
+        let d = |x: f64, last: f64| PairSums {
             dashpot_before: 0.5 * x,
-            dashpot_after: 0.5 * x,
+            dashpot_after_last: 0.5 * last,
             ..Default::default()
         };
-        let none = || |_| (0.0, 0.0, 0.0);
-        l.record(&mut [d(2.0)], none(), &[]);
+        l.record(&[d(2.0, 0.0)], &[]);
         assert_eq!(l.flows.dashpot, 0.0);
-        l.record(&mut [d(4.0)], none(), &[]);
+        l.record(&[d(4.0, 2.0)], &[]);
         assert_eq!(l.flows.dashpot, 1.0 + 2.0);
-        l.record(&mut [d(6.0)], none(), &[]);
+        l.record(&[d(6.0, 4.0)], &[]);
         assert_eq!(l.flows.dashpot, 1.0 + 4.0 + 3.0);
     }
 
@@ -332,12 +429,25 @@ mod tests {
             },
             ..Default::default()
         };
-        let none = || |_| (0.0, 0.0, 0.0);
-        l.record(&mut [], none(), &[e(1.0, 1.0)]);
-        l.record(&mut [], none(), &[e(3.0, 1.0)]);
+        l.record(&[], &[e(1.0, 1.0)]);
+        l.record(&[], &[e(3.0, 1.0)]);
         assert_eq!(l.initial, 1.0);
         assert_eq!(l.flows.work_in(), 2.0);
         assert_eq!(l.balance_error(), 0.0);
         assert_eq!(l.relative_balance_error(), 0.0);
+    }
+
+    #[test]
+    fn a_dashpot_carry_books_half_the_work_of_its_forces() {
+        // f_n = 3 along n = (0.6, 0.8), f_s = 2 along t = (-0.8, 0.6), over an increment
+        // (1, 2) with rotation 0.5
+        let e = PairEnergy {
+            dashpot_normal_force: 3.0,
+            dashpot_shear_force: 2.0,
+            ..Default::default()
+        };
+        let work = e.dashpot_carry(0.6, 0.8).half_work(1.0, 2.0, 0.5);
+        let (du_n, du_s) = (0.6 * 1.0 + 0.8 * 2.0, -0.8 * 1.0 + 0.6 * 2.0 + 0.5);
+        assert!((work - 0.5 * (3.0 * du_n + 2.0 * du_s)).abs() < 1e-15);
     }
 }

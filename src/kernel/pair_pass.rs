@@ -11,22 +11,26 @@ use rayon::prelude::*;
 
 use super::contact_law::{PairGeometry, element_contact};
 use super::elements::ElementSet;
-use super::energy::PairEnergy;
+use super::energy::{BLOCK, BondCarry, DashpotCarry, PairEnergy, PairSums};
 use super::material::ContactConstants;
 use super::neighbours::ContactList;
 use super::pore_law::{PoreConstants, pore_spring, shear_strain};
 use super::pore_springs::PoreSpringSet;
 
 /// The least pairs per rayon task: below this a pass runs in one task, because waking a second
-/// thread costs more than it saves (measured on case P of the benchmark).
-pub const MIN_PAIRS_PER_TASK: usize = 8192;
+/// thread costs more than it saves. Measured on case P of the benchmark (2,695 pore springs,
+/// 1,500 elements) on two threads: 8,192 (one task) 2.9 s, 2,048 2.3 s, 1,024 1.74 s, 512 1.79 s.
+pub const MIN_PAIRS_PER_TASK: usize = 1024;
 
 /// Length of the chunks a pass over `n` items splits into: one chunk per thread, at least
-/// `min` items each. Every item is computed on its own, so the partition changes no bit of the
-/// result, whatever the thread count.
+/// `min` items each, in whole blocks of the ledger's sums ([`BLOCK`]). Every item is computed on
+/// its own and the sums are taken block by block, so the partition changes no bit of the result,
+/// whatever the thread count.
 pub fn chunk_len(n: usize, min: usize) -> usize {
-    min.max(n.div_ceil(rayon::current_num_threads().max(1)))
-        .max(1)
+    let c = min
+        .max(n.div_ceil(rayon::current_num_threads().max(1)))
+        .max(1);
+    c.div_ceil(BLOCK) * BLOCK
 }
 
 /// Calls `f::<b1, b2, ...>(args)` with the runtime booleans turned into const generics.
@@ -56,8 +60,38 @@ pub struct PairInputs<'a> {
     pub rate: f64,
     /// The step being computed (for break records).
     pub step: u64,
-    /// Whether the pairs' energy slots hold the ledger's last step (false on its first).
-    pub ledger_continues: bool,
+    /// The ledger's carries that this step's passes read (see [`Carried`]).
+    pub carried: Carried,
+}
+
+/// Which of the ledger's carries (`energy.rs`) hold the step before, for this step's passes
+/// to read: the pore springs' dashpots and strains, the contacts' dashpots. All false on the
+/// ledger's first step, and for a list that changed since (the carries of a changed list are
+/// closed before it changes).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Carried {
+    /// The bond carries' dashpot forces.
+    pub bond_dashpots: bool,
+    /// The bond carries' strains.
+    pub bond_strains: bool,
+    /// The contact carries.
+    pub contact_dashpots: bool,
+}
+
+/// Adds a finished pair's share to its block's sum, and stores the sum at the block's end
+/// (`local` counts the pairs of a chunk, which starts on a block boundary; `n` is its length).
+#[inline(always)]
+fn add_to_block(
+    block: &mut PairSums,
+    e: &PairEnergy,
+    sums: &mut [PairSums],
+    local: usize,
+    n: usize,
+) {
+    block.add(e);
+    if (local + 1).is_multiple_of(BLOCK) || local + 1 == n {
+        sums[local / BLOCK] = std::mem::take(block);
+    }
 }
 
 /// Writes a pair's resultants [FX_i, FZ_i, M_i, M_j] as its two half-slots: [FX, FZ, M] on i
@@ -151,8 +185,11 @@ fn geometry<const ROT: bool>(a: &Kinematics, b: &Kinematics) -> PairGeometry {
 }
 
 /// Pore-spring pairs: the element contact of the bonded pair and its pore spring from one
-/// geometry. Writes the half-slots `out[2k]` (on i) and `out[2k + 1]` (on j) and returns the number of pore springs
-/// that cracked in this step.
+/// geometry. Writes the half-slots `out[2k]` (on i) and `out[2k + 1]` (on j) and returns the
+/// number of pore springs that cracked in this step. `ENERGY` true adds the pairs' shares of
+/// the ledger into `sums` (one per [`BLOCK`] of pairs) and keeps in `carry` what the next step
+/// needs of each.
+#[allow(clippy::too_many_arguments)]
 pub fn bond_pass<
     const FRICTION: bool,
     const CONTACT_DASHPOT: bool,
@@ -165,7 +202,8 @@ pub fn bond_pass<
     rest: &[BondRest],
     pores: &mut PoreSpringSet,
     out: &mut [[f64; 3]],
-    energy: &mut [PairEnergy],
+    carry: &mut [BondCarry],
+    sums: &mut [PairSums],
 ) -> u32 {
     let PoreSpringSet {
         state,
@@ -180,6 +218,9 @@ pub fn bond_pass<
     } = pores;
     let strength: &[_] = strength;
     let kin = input.kinematics;
+    let dashpots = CONTACT_DASHPOT || PORE_DASHPOT;
+    let close = ENERGY && dashpots && input.carried.bond_dashpots;
+    let known = ENERGY && input.carried.bond_strains;
     let c = chunk_len(rest.len(), MIN_PAIRS_PER_TASK);
     (
         rest.par_chunks(c),
@@ -191,7 +232,8 @@ pub fn bond_pass<
         cracked_shear_force.par_chunks_mut(c),
         contact_shear_force.par_chunks_mut(c),
         out.par_chunks_mut(2 * c),
-        energy.par_chunks_mut(c),
+        carry.par_chunks_mut(c),
+        sums.par_chunks_mut(c / BLOCK),
     )
         .into_par_iter()
         .enumerate()
@@ -208,36 +250,39 @@ pub fn bond_pass<
                     cracked,
                     contact_shear,
                     out,
-                    energy,
+                    carry,
+                    sums,
                 ),
             )| {
                 let mut broke = 0;
+                let mut block = PairSums::default();
+                let n = rest.len();
                 let rows = rest
                     .iter()
                     .zip(state.iter_mut())
                     .zip(cracked.iter_mut())
                     .zip(contact_shear.iter_mut())
                     .zip(out.chunks_exact_mut(2))
-                    .zip(energy.iter_mut())
+                    .zip(carry.iter_mut())
                     .enumerate();
-                for (local, (((((bond, state), cracked), contact_shear), out), energy)) in rows {
+                for (local, (((((bond, state), cracked), contact_shear), out), carry)) in rows {
                     let (a, b) = (&kin[bond.i as usize], &kin[bond.j as usize]);
                     let g = geometry::<ROT>(a, b);
                     let division = a.division as usize;
                     let contact = &input.contact_table[division * input.divisions + division];
+                    let mut energy = PairEnergy::default();
+                    if close {
+                        // the half step after the last one, over the increments just taken
+                        let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
+                        block.dashpot_after_last +=
+                            carry.dashpot.half_work(a.dx - b.dx, a.dz - b.dz, turn);
+                    }
                     // a pore spring's strain at the step before (for the energy a crack releases)
-                    let previous = if ENERGY && input.ledger_continues {
-                        (energy.pore_strain, energy.pore_shear_strain)
+                    let previous = if known {
+                        (carry.strain, carry.shear_strain)
                     } else {
                         (f64::NAN, f64::NAN)
                     };
-                    if ENERGY {
-                        *energy = PairEnergy {
-                            nx: g.nx,
-                            nz: g.nz,
-                            ..PairEnergy::default()
-                        };
-                    }
                     let (mut normal, mut shear) =
                         element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
                             &g,
@@ -245,7 +290,7 @@ pub fn bond_pass<
                             contact,
                             input.rate,
                             contact_shear,
-                            energy,
+                            &mut energy,
                         );
                     let mut moment_shear = shear;
                     if PORE {
@@ -280,7 +325,7 @@ pub fn bond_pass<
                             input.rate,
                             state,
                             cracked,
-                            energy,
+                            &mut energy,
                             previous,
                         );
                         normal += response.normal;
@@ -294,6 +339,16 @@ pub fn bond_pass<
                             broke += 1;
                         }
                     }
+                    if ENERGY {
+                        if dashpots {
+                            carry.dashpot = energy.dashpot_carry(g.nx, g.nz);
+                        }
+                        if PORE {
+                            carry.strain = energy.pore_strain;
+                            carry.shear_strain = energy.pore_shear_strain;
+                        }
+                        add_to_block(&mut block, &energy, sums, local, n);
+                    }
                     let r = g.resultants_split(normal, shear, moment_shear, a.radius, b.radius);
                     write_halves(out, r);
                 }
@@ -303,7 +358,8 @@ pub fn bond_pass<
         .sum()
 }
 
-/// Contact candidates without a pore spring. Writes the half-slots `out[2c]`, `out[2c + 1]`.
+/// Contact candidates without a pore spring. Writes the half-slots `out[2c]`, `out[2c + 1]`;
+/// `ENERGY` as for [`bond_pass`].
 pub fn contact_pass<
     const FRICTION: bool,
     const CONTACT_DASHPOT: bool,
@@ -313,7 +369,8 @@ pub fn contact_pass<
     input: &PairInputs,
     contacts: &mut ContactList,
     out: &mut [[f64; 3]],
-    energy: &mut [PairEnergy],
+    carry: &mut [DashpotCarry],
+    sums: &mut [PairSums],
 ) {
     let ContactList {
         i: ci,
@@ -321,32 +378,35 @@ pub fn contact_pass<
         shear_force,
     } = contacts;
     let kin = input.kinematics;
+    let close = ENERGY && CONTACT_DASHPOT && input.carried.contact_dashpots;
     let c = chunk_len(ci.len(), MIN_PAIRS_PER_TASK);
     (
         ci.par_chunks(c),
         cj.par_chunks(c),
         shear_force.par_chunks_mut(c),
         out.par_chunks_mut(2 * c),
-        energy.par_chunks_mut(c),
+        carry.par_chunks_mut(c),
+        sums.par_chunks_mut(c / BLOCK),
     )
         .into_par_iter()
-        .for_each(|(ci, cj, history, out, energy)| {
+        .for_each(|(ci, cj, history, out, carry, sums)| {
+            let mut block = PairSums::default();
+            let n = ci.len();
             let rows = ci
                 .iter()
                 .zip(cj)
                 .zip(history.iter_mut())
                 .zip(out.chunks_exact_mut(2))
-                .zip(energy.iter_mut());
-            for ((((&i, &j), history), out), energy) in rows {
+                .zip(carry.iter_mut())
+                .enumerate();
+            for (local, ((((&i, &j), history), out), carry)) in rows {
                 let (a, b) = (&kin[i as usize], &kin[j as usize]);
                 let g = geometry::<ROT>(a, b);
                 let table = a.division as usize * input.divisions + b.division as usize;
-                if ENERGY {
-                    *energy = PairEnergy {
-                        nx: g.nx,
-                        nz: g.nz,
-                        ..PairEnergy::default()
-                    };
+                let mut energy = PairEnergy::default();
+                if close {
+                    let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
+                    block.dashpot_after_last += carry.half_work(a.dx - b.dx, a.dz - b.dz, turn);
                 }
                 let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
                     &g,
@@ -354,8 +414,14 @@ pub fn contact_pass<
                     &input.contact_table[table],
                     input.rate,
                     history,
-                    energy,
+                    &mut energy,
                 );
+                if ENERGY {
+                    if CONTACT_DASHPOT {
+                        *carry = energy.dashpot_carry(g.nx, g.nz);
+                    }
+                    add_to_block(&mut block, &energy, sums, local, n);
+                }
                 write_halves(out, g.resultants(normal, shear, a.radius, b.radius));
             }
         });

@@ -124,7 +124,7 @@ pub fn shear_strain(
         PoreShear::Conservative => {
             let cross = rest_dx * geometry.nz - rest_dz * geometry.nx; // d x n = L sin(theta)
             let dot = rest_dx * geometry.nx + rest_dz * geometry.nz; // d . n = L cos(theta)
-            let theta = cross.atan2(dot);
+            let theta = bond_turn(cross, dot);
             let lever = if radii > 0.0 {
                 rest_length / radii
             } else {
@@ -133,7 +133,7 @@ pub fn shear_strain(
             ShearStrain {
                 s: -rest_length * theta + lever * rotation,
                 on_centres: if geometry.distance > 0.0 {
-                    rest_length / geometry.distance
+                    rest_length * geometry.inverse_distance
                 } else {
                     1.0
                 },
@@ -145,6 +145,60 @@ pub fn shear_strain(
             on_centres: 1.0,
             on_moments: 1.0,
         },
+    }
+}
+
+/// atan2(cross, dot), the turn of a bond, to within about two ulps of the library's and cheap
+/// for the turns of intact pore springs up to an eighth of a circle (prepared section-6 models
+/// turn bonds by 0.25-0.33 rad). With t = cross/dot: up to |t| = 1/16, atan(t) =
+/// t (1 - t^2/3 + t^4/5 - ... - t^14/15), the first term left out, t^17/17, below 2^-64 of t;
+/// up to |t| = 1, atan(|t|) = atan(c) + atan(u) with c the nearest eighth and
+/// u = (|t| - c)/(1 + |t| c), |u| <= 1/16, by the same series. A bond turned further goes to the
+/// library's atan2.
+#[inline(always)]
+pub fn bond_turn(cross: f64, dot: f64) -> f64 {
+    const C: [f64; 8] = [
+        1.0,
+        -1.0 / 3.0,
+        1.0 / 5.0,
+        -1.0 / 7.0,
+        1.0 / 9.0,
+        -1.0 / 11.0,
+        1.0 / 13.0,
+        -1.0 / 15.0,
+    ];
+    /// atan(k/8), k = 0..8, correctly rounded.
+    const EIGHTHS: [f64; 9] = [
+        0.0,
+        0.124_354_994_546_761_44,
+        0.244_978_663_126_864_14,
+        0.358_770_670_270_572_25,
+        0.463_647_609_000_806_1,
+        0.558_599_315_343_562_4,
+        0.643_501_108_793_284_4,
+        0.718_829_999_621_624_5,
+        std::f64::consts::FRAC_PI_4,
+    ];
+    let series = |u: f64| {
+        let w = u * u;
+        let mut q = C[7];
+        for &coefficient in C[..7].iter().rev() {
+            q = coefficient + w * q;
+        }
+        u * q
+    };
+    if dot > 0.0 && cross.abs() <= 0.0625 * dot {
+        series(cross / dot)
+    } else if dot > 0.0 && cross.abs() <= dot {
+        let t = cross / dot;
+        let a = t.abs();
+        let k = (a * 8.0 + 0.5) as usize; // the nearest eighth, 1..8 (a cast, not a libm call)
+        let c = k as f64 * 0.125;
+        // a - c is exact (Sterbenz: a lies within c/2 and 2c); u is rounded twice
+        let u = (a - c) / (1.0 + a * c);
+        (EIGHTHS[k.min(8)] + series(u)).copysign(t)
+    } else {
+        cross.atan2(dot)
     }
 }
 
@@ -189,15 +243,18 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
         let intact_strain = normal_strain + 0.5 * elastic_shear * strain.s;
         let (previous_strain, previous_s) = previous;
         let known = !previous_strain.is_nan();
-        // the intact strain over the step, and its normal part at the step before
-        let (over_the_step, normal_before) = if known {
-            let shear_before = 0.5 * constants.shear_stiffness * previous_s * previous_s;
-            (
-                0.5 * (previous_strain + intact_strain),
-                previous_strain - shear_before,
-            )
-        } else {
-            (intact_strain, normal_strain)
+        // the intact strain over the step, and its normal part at the step before (wanted only
+        // when it cracks)
+        let over_the_step = || {
+            if known {
+                let shear_before = 0.5 * constants.shear_stiffness * previous_s * previous_s;
+                (
+                    0.5 * (previous_strain + intact_strain),
+                    previous_strain - shear_before,
+                )
+            } else {
+                (intact_strain, normal_strain)
+            }
         };
         let limit = if elastic_normal > 0.0 {
             constants.cohesion + constants.friction * elastic_normal // (2.4.5, 2.5.6)
@@ -209,7 +266,7 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
             *state = PoreState::Cracked;
             *cracked_shear = 0.0;
             if ENERGY {
-                energy.released += over_the_step;
+                energy.released += over_the_step().0;
             }
             // (cracked in tension: it holds nothing and its force at step n is none)
         } else if elastic_shear.abs() > limit {
@@ -219,6 +276,7 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
             let tau_c = limit.copysign(elastic_shear);
             *cracked_shear = tau_c;
             if ENERGY {
+                let (over_the_step, normal_before) = over_the_step();
                 let compressed = elastic_normal > 0.0;
                 let after = if compressed { normal_strain } else { 0.0 }
                     + spring_energy(tau_c, constants.shear_stiffness);
@@ -265,7 +323,7 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
     }
     // State 2: compression only, friction under compression (2.4.2).
     if elastic_normal <= 0.0 {
-        if ENERGY && constants.shear_stiffness > 0.0 {
+        if ENERGY && *cracked_shear != 0.0 && constants.shear_stiffness > 0.0 {
             // as an element contact that opens: its held strain and its last force's work over
             // the half step after it are lost
             energy.friction += spring_energy(*cracked_shear, constants.shear_stiffness)
@@ -405,6 +463,25 @@ mod tests {
         assert!(rigid.s.abs() < 1e-15, "{}", rigid.s);
         let literal = shear_strain(&g, 2.0, 0.0, 2.0, 0.0, 1.2, PoreShear::PaperLiteral);
         assert!((literal.s + 2.0 * theta.sin()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_bond_turn_is_atan2_to_within_two_ulps() {
+        let mut worst = 0.0f64;
+        for k in 0..=20_000 {
+            // turns from -0.9 to 0.9 rad (both sides of the reduction's reach, pi/4) at lengths
+            // 1e-3..1e3
+            let theta = -0.9 + 1.8 * k as f64 / 20_000.0;
+            let length = 10f64.powf(-3.0 + 6.0 * (k % 7) as f64 / 6.0);
+            let (y, x) = (length * theta.sin(), length * theta.cos());
+            let exact = y.atan2(x);
+            let ulp = (exact.abs() * f64::EPSILON).max(f64::MIN_POSITIVE);
+            worst = worst.max((bond_turn(y, x) - exact).abs() / ulp);
+        }
+        assert!(worst <= 2.0, "worst difference {worst} ulp");
+        assert_eq!(bond_turn(0.0, 1.0), 0.0);
+        assert_eq!(bond_turn(1.0, -1.0), 1.0f64.atan2(-1.0));
+        assert!(bond_turn(f64::NAN, 1.0).is_nan());
     }
 
     #[test]

@@ -8,13 +8,13 @@
 use super::effects::Effects;
 use super::element_pass::{ElementInputs, element_pass};
 use super::elements::ElementSet;
-use super::energy::{ElementEnergy, EnergyLedger, PairEnergy};
+use super::energy::{BLOCK, BondCarry, DashpotCarry, ElementEnergy, EnergyLedger, PairSums};
 pub use super::error::KernelError;
 use super::integrators::Integrator;
 use super::material::{ContactConstants, Material};
 use super::neighbours::{ContactList, Neighbours};
 use super::pair_pass::{
-    BondRest, Kinematics, PairInputs, bond_pass, contact_pass, dispatch, pack_bonds,
+    BondRest, Carried, Kinematics, PairInputs, bond_pass, contact_pass, dispatch, pack_bonds,
     pack_kinematics,
 };
 use super::pore_law::BreakCause;
@@ -126,8 +126,15 @@ pub struct Simulation {
     pore_table: Vec<PoreConstants>,
     needs_rebuild: bool,
     events: Vec<BreakEvent>,
-    pair_energy: Vec<PairEnergy>,
-    element_energy: Vec<ElementEnergy>,
+    /// The ledger's carries from one step to the next (`energy.rs`).
+    bond_carry: Vec<BondCarry>,
+    contact_carry: Vec<DashpotCarry>,
+    /// What the last step's passes left in the carries.
+    carried: Carried,
+    /// The ledger's block sums: the pore springs', the contacts', and one for the carries
+    /// closed outside the passes.
+    pair_sums: Vec<PairSums>,
+    element_sums: Vec<ElementEnergy>,
     ledger: Option<EnergyLedger>,
     /// The effects the next step computes: the configuration's, less what the scene makes zero.
     active: Effects,
@@ -199,8 +206,11 @@ impl Simulation {
             pore_table: Vec::new(),
             needs_rebuild: true,
             events: Vec::new(),
-            pair_energy: Vec::new(),
-            element_energy: Vec::new(),
+            bond_carry: Vec::new(),
+            contact_carry: Vec::new(),
+            carried: Carried::default(),
+            pair_sums: Vec::new(),
+            element_sums: Vec::new(),
             ledger: config.energy_ledger.then(EnergyLedger::default),
             active: config.effects,
             ran: Effects::NONE,
@@ -411,11 +421,39 @@ impl Simulation {
     /// 4. advance the clock.
     pub fn step(&mut self) -> StepReport {
         let mut report = StepReport::default();
+        let ledger = self.ledger.is_some();
+        // What of the last step's carries this step's passes may read; the rest is closed now,
+        // before the lists change.
+        let continues = self.ledger.as_ref().is_some_and(|l| l.steps > 0);
+        let last = if continues {
+            self.carried
+        } else {
+            Carried::default()
+        };
         // 1. neighbours (and the packed pair data, if a stage added elements or pore springs)
-        if self.force.len() != self.elements.len()
-            || self.bond_rest.len() != self.pore_springs.len()
-        {
+        let restructure = self.force.len() != self.elements.len()
+            || self.bond_rest.len() != self.pore_springs.len();
+        let mut closed_now = 0.0;
+        if restructure {
+            closed_now = self.close_carries(last.bond_dashpots, last.contact_dashpots);
             self.restructure();
+        }
+        let fx = self.active;
+        let carried = Carried {
+            bond_dashpots: last.bond_dashpots
+                && !restructure
+                && (fx.contact_dashpots || fx.pore_dashpots),
+            bond_strains: last.bond_strains,
+            contact_dashpots: last.contact_dashpots
+                && !restructure
+                && !self.needs_rebuild
+                && fx.contact_dashpots,
+        };
+        if !restructure {
+            closed_now = self.close_carries(
+                last.bond_dashpots && !carried.bond_dashpots,
+                last.contact_dashpots && !carried.contact_dashpots,
+            );
         }
         if self.needs_rebuild {
             self.neighbours.rebuild(&self.elements, &self.pore_springs);
@@ -423,17 +461,26 @@ impl Simulation {
         }
         // 2. pairs
         pack_kinematics(&self.elements, &mut self.kinematics);
-        let fx = self.active;
         self.ran = self.ran.or(fx);
         let (nb, nc) = (self.pore_springs.len(), self.neighbours.contacts.len());
         self.pair_force.resize(2 * (nb + nc), [0.0; 3]);
         let (bond_out, contact_out) = self.pair_force.split_at_mut(2 * nb);
-        let ledger = self.ledger.is_some();
-        // Written only by the ledger's passes; sized always, so that the passes zip evenly.
-        self.pair_energy.resize(nb + nc, PairEnergy::default());
-        self.element_energy
-            .resize(self.elements.len(), ElementEnergy::default());
-        let (bond_energy, contact_energy) = self.pair_energy.split_at_mut(nb);
+        // Sized always, so that the passes zip evenly; written only by the ledger's passes. A
+        // pore spring set since the last step has no known strain.
+        self.bond_carry.resize(nb, BondCarry::UNKNOWN);
+        self.contact_carry.resize(nc, DashpotCarry::default());
+        let (bb, cb) = (nb.div_ceil(BLOCK), nc.div_ceil(BLOCK));
+        self.pair_sums.resize(bb + cb + 1, PairSums::default());
+        self.element_sums.resize(
+            self.elements.len().div_ceil(BLOCK),
+            ElementEnergy::default(),
+        );
+        let (bond_sums, rest) = self.pair_sums.split_at_mut(bb);
+        let (contact_sums, outside) = rest.split_at_mut(cb);
+        outside[0] = PairSums {
+            dashpot_after_last: closed_now,
+            ..PairSums::default()
+        };
         let input = PairInputs {
             kinematics: &self.kinematics,
             contact_table: &self.contact_table,
@@ -441,16 +488,21 @@ impl Simulation {
             divisions: self.materials.len(),
             rate: 1.0 / self.config.dt,
             step: self.step,
-            ledger_continues: self.ledger.as_ref().is_some_and(|l| l.steps > 0),
+            carried,
         };
         let pores = &mut self.pore_springs;
         report.breaks = dispatch!(bond_pass [];
             [fx.friction, fx.contact_dashpots, fx.pore_springs, fx.pore_dashpots, fx.rotation,
                 ledger];
-            (&input, &self.bond_rest, pores, bond_out, bond_energy));
+            (&input, &self.bond_rest, pores, bond_out, &mut self.bond_carry, bond_sums));
         let contacts = &mut self.neighbours.contacts;
         dispatch!(contact_pass []; [fx.friction, fx.contact_dashpots, fx.rotation, ledger];
-            (&input, contacts, contact_out, contact_energy));
+            (&input, contacts, contact_out, &mut self.contact_carry, contact_sums));
+        self.carried = Carried {
+            bond_dashpots: ledger && (fx.contact_dashpots || fx.pore_dashpots),
+            bond_strains: ledger && fx.pore_springs,
+            contact_dashpots: ledger && fx.contact_dashpots,
+        };
         if report.breaks > 0 {
             self.record_breaks();
         }
@@ -469,32 +521,9 @@ impl Simulation {
         let paper = self.config.integrator == Integrator::Paper;
         let moved = dispatch!(element_pass [];
             [paper, fx.rotation, fx.gravity, fx.global_damping, ledger];
-            (&input, elements, force, &mut self.element_energy));
+            (&input, elements, force, &mut self.element_sums));
         if let Some(l) = &mut self.ledger {
-            // the dashpots' half step after, from the increments just taken
-            let e = &self.elements;
-            let rotation = fx.rotation;
-            let (bonds, contacts) = (&self.bond_rest, &self.neighbours.contacts);
-            let increments = |k: usize| {
-                let (i, j) = match bonds.get(k) {
-                    Some(b) => (b.i as usize, b.j as usize),
-                    None => {
-                        let c = k - bonds.len();
-                        (contacts.i[c] as usize, contacts.j[c] as usize)
-                    }
-                };
-                let turn = if rotation {
-                    e.radius[i] * e.step_dphi[i] + e.radius[j] * e.step_dphi[j]
-                } else {
-                    0.0
-                };
-                (
-                    e.step_dx[i] - e.step_dx[j],
-                    e.step_dz[i] - e.step_dz[j],
-                    turn,
-                )
-            };
-            l.record(&mut self.pair_energy, increments, &self.element_energy);
+            l.record(&self.pair_sums, &self.element_sums);
         }
         let half_skin = 0.5 * self.neighbours.skin;
         self.needs_rebuild = moved > half_skin * half_skin || moved.is_nan();
@@ -502,6 +531,39 @@ impl Simulation {
         self.step += 1;
         self.time = self.step as f64 * self.config.dt;
         report
+    }
+
+    /// The dashpots' work over the half step after the last step, for the carries that this
+    /// step's passes will not read (their list is about to change, or their effect is off):
+    /// from the elements' increments of the last step, as the passes would take it.
+    fn close_carries(&self, bonds: bool, contacts: bool) -> f64 {
+        let e = &self.elements;
+        let rotation = self.active.rotation;
+        let work = |carry: &DashpotCarry, i: usize, j: usize| {
+            let turn = if rotation {
+                e.radius[i] * e.step_dphi[i] + e.radius[j] * e.step_dphi[j]
+            } else {
+                0.0
+            };
+            carry.half_work(
+                e.step_dx[i] - e.step_dx[j],
+                e.step_dz[i] - e.step_dz[j],
+                turn,
+            )
+        };
+        let mut sum = 0.0;
+        if bonds {
+            for (carry, bond) in self.bond_carry.iter().zip(&self.bond_rest) {
+                sum += work(&carry.dashpot, bond.i as usize, bond.j as usize);
+            }
+        }
+        if contacts {
+            let c = &self.neighbours.contacts;
+            for ((carry, &i), &j) in self.contact_carry.iter().zip(&c.i).zip(&c.j) {
+                sum += work(carry, i as usize, j as usize);
+            }
+        }
+        sum
     }
 
     /// Takes `steps` steps and returns the number of pore springs that cracked.

@@ -3,12 +3,16 @@
 use crate::scenes::*;
 use edem_pipe::kernel::*;
 
-fn run_on(threads: usize) -> (Simulation, Vec<BreakEvent>) {
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
-    pool.install(|| {
+    pool.install(f)
+}
+
+fn run_on(threads: usize) -> (Simulation, Vec<BreakEvent>) {
+    on_threads(threads, || {
         let mut m = Material::paper_table_6_1();
         m.element_normal_damping = 2.0e6;
         m.pore_normal_damping = 1.0e5;
@@ -60,5 +64,41 @@ fn bonded_1500_element_model_is_bit_identical_on_1_2_and_4_threads() {
             "{threads} threads"
         );
         assert_eq!(events, ev, "break events on {threads} threads");
+    }
+}
+
+/// A lattice of 40 x 300 (12,000 elements, about 24,000 pore springs): on 1 thread its passes
+/// run as one task, on 2 and 3 as several, each summing whole blocks of the ledger.
+fn ledger_run_on(threads: usize) -> Simulation {
+    on_threads(threads, || {
+        let mut m = Material::paper_table_6_1();
+        m.pore_normal_damping = 1.0e5;
+        m.pore_shear_damping = 1.0e5;
+        m.critical_strain = 1.0005;
+        m.cohesion = 1.0e6;
+        let (e, pores) = sheared_lattice_sized(40, 300, m, 4.0);
+        let mut c = SceneConfig::new(5e-5, 0.25);
+        c.effects = Effects::ALL;
+        c.global_damping = 0.5;
+        c.energy_ledger = true;
+        let mut sim = Simulation::new(e, pores, vec![m], c).unwrap();
+        sim.run(700);
+        sim
+    })
+}
+
+#[test]
+fn the_energy_ledger_of_a_12000_element_model_is_bit_identical_on_1_2_and_3_threads() {
+    let reference = ledger_run_on(1);
+    let l = *reference.energy().unwrap();
+    assert!(reference.pore_springs.intact_count() < reference.pore_springs.len());
+    assert!(reference.neighbours.builds > 1, "the lists are rebuilt");
+    assert!(l.flows.dashpot > 0.0 && l.flows.released > 0.0, "{l:?}");
+    for threads in [2, 3] {
+        let sim = ledger_run_on(threads);
+        assert_eq!(bits(&reference.elements.x), bits(&sim.elements.x));
+        let m = *sim.energy().unwrap();
+        assert_eq!(format!("{l:?}"), format!("{m:?}"), "{threads} threads");
+        assert_eq!(l.balance_error().to_bits(), m.balance_error().to_bits());
     }
 }

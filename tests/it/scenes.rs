@@ -43,12 +43,22 @@ pub fn two_discs(x0: f64, x1: f64, m0: Motion, m1: Motion, material: &Material) 
 /// The paper's fault-model lattice (5 x 300, Table 6.1) with bonded neighbours, bottom row
 /// fixed and the top row driven sideways at `top_speed`; the rest free.
 pub fn sheared_lattice(material: Material, top_speed: f64) -> (ElementSet, PoreSpringSet) {
+    sheared_lattice_sized(5, 300, material, top_speed)
+}
+
+/// The same lattice, `rows` x `columns`.
+pub fn sheared_lattice_sized(
+    rows: usize,
+    columns: usize,
+    material: Material,
+    top_speed: f64,
+) -> (ElementSet, PoreSpringSet) {
     let supports = LatticeSupports {
         bottom_row: true,
         top_row: true,
         end_columns: false,
     };
-    let mut lattice = square_lattice(5, 300, 2.5, 5.0, supports, 0, &material);
+    let mut lattice = square_lattice(rows, columns, 2.5, 5.0, supports, 0, &material);
     for &t in &lattice.top {
         lattice.elements.set_velocity(t as usize, top_speed, 0.0);
     }
