@@ -422,39 +422,9 @@ impl Simulation {
     pub fn step(&mut self) -> StepReport {
         let mut report = StepReport::default();
         let ledger = self.ledger.is_some();
-        // What of the last step's carries this step's passes may read; the rest is closed now,
-        // before the lists change.
-        let continues = self.ledger.as_ref().is_some_and(|l| l.steps > 0);
-        let last = if continues {
-            self.carried
-        } else {
-            Carried::default()
-        };
         // 1. neighbours (and the packed pair data, if a stage added elements or pore springs)
-        let restructure = self.force.len() != self.elements.len()
-            || self.bond_rest.len() != self.pore_springs.len();
-        let mut closed_now = 0.0;
-        if restructure {
-            closed_now = self.close_carries(last.bond_dashpots, last.contact_dashpots);
-            self.restructure();
-        }
+        let (carried, closed_now) = self.restructure_and_carry();
         let fx = self.active;
-        let carried = Carried {
-            bond_dashpots: last.bond_dashpots
-                && !restructure
-                && (fx.contact_dashpots || fx.pore_dashpots),
-            bond_strains: last.bond_strains,
-            contact_dashpots: last.contact_dashpots
-                && !restructure
-                && !self.needs_rebuild
-                && fx.contact_dashpots,
-        };
-        if !restructure {
-            closed_now = self.close_carries(
-                last.bond_dashpots && !carried.bond_dashpots,
-                last.contact_dashpots && !carried.contact_dashpots,
-            );
-        }
         if self.needs_rebuild {
             self.neighbours.rebuild(&self.elements, &self.pore_springs);
             report.rebuilt = true;
@@ -531,6 +501,40 @@ impl Simulation {
         self.step += 1;
         self.time = self.step as f64 * self.config.dt;
         report
+    }
+
+    /// Repacks the pair data if a stage added elements or pore springs, and says which of the
+    /// last step's ledger carries this step's passes may read; the others are closed now,
+    /// before their lists change (returned: the work they book, J).
+    fn restructure_and_carry(&mut self) -> (Carried, f64) {
+        let continues = self.ledger.as_ref().is_some_and(|l| l.steps > 0);
+        let last = if continues {
+            self.carried
+        } else {
+            Carried::default()
+        };
+        let restructure = self.force.len() != self.elements.len()
+            || self.bond_rest.len() != self.pore_springs.len();
+        if restructure {
+            let closed = self.close_carries(last.bond_dashpots, last.contact_dashpots);
+            self.restructure();
+            let carried = Carried {
+                bond_strains: last.bond_strains,
+                ..Carried::default()
+            };
+            return (carried, closed);
+        }
+        let fx = self.active;
+        let carried = Carried {
+            bond_dashpots: last.bond_dashpots && (fx.contact_dashpots || fx.pore_dashpots),
+            bond_strains: last.bond_strains,
+            contact_dashpots: last.contact_dashpots && !self.needs_rebuild && fx.contact_dashpots,
+        };
+        let closed = self.close_carries(
+            last.bond_dashpots && !carried.bond_dashpots,
+            last.contact_dashpots && !carried.contact_dashpots,
+        );
+        (carried, closed)
     }
 
     /// The dashpots' work over the half step after the last step, for the carries that this
