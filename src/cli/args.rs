@@ -51,9 +51,10 @@ pub enum Command {
         /// Say what would run; run nothing.
         #[arg(long)]
         dry_run: bool,
-        /// Stages run at the same time (1 to 1024).
-        #[arg(long, default_value_t = 1, value_parser = count_1_to_1024)]
-        jobs: usize,
+        /// Stages run at the same time, 1 to 1024 (default: all cores; they share the rayon
+        /// pool, so a stage that runs alone has every thread).
+        #[arg(long, value_parser = count_1_to_1024)]
+        jobs: Option<usize>,
         /// Threads of the shared rayon pool, 1 to 1024 (default: all cores).
         #[arg(long, value_parser = count_1_to_1024)]
         threads: Option<usize>,

@@ -40,7 +40,7 @@ pub fn golden(args: &GoldenArgs) -> Result<(), CliError> {
         only: Vec::new(),
         force: Vec::new(),
         dry_run: false,
-        jobs: 1,
+        jobs: super::cores(),
         threads: args.threads,
         results: Some(super::results_dir(&args.pipeline, None)),
         file: args.pipeline.clone(),

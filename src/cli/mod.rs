@@ -265,8 +265,14 @@ pub fn cached_dirs(loaded: &Loaded) -> Result<Vec<Option<std::path::PathBuf>>, C
 }
 
 /// The threads to use: as given, else every core.
+/// `--threads` and `--jobs`: as given, else the cores of this machine.
 fn threads(t: Option<usize>) -> usize {
-    t.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    t.unwrap_or_else(cores)
+}
+
+/// The cores this process may use.
+pub(crate) fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// Runs one verb.
@@ -291,7 +297,7 @@ pub fn dispatch(command: Command) -> Result<(), CliError> {
             only,
             force,
             dry_run,
-            jobs,
+            jobs: threads(jobs),
             threads: threads(t),
             cache,
             quiet,

@@ -293,6 +293,24 @@ fn snap(v: f64, (lo, hi): (f64, f64)) -> f64 {
     }
 }
 
+/// A tick label of an axis spanning `range`: on an axis that reaches 1e5 every tick but zero is
+/// scientific, so that one axis does not label "10000" beside "1.0e5"; with up to three
+/// significant digits, so that 1.25e5 does not read as 1.2e5.
+fn axis_tick(v: f64, (lo, hi): (f64, f64)) -> String {
+    if v == 0.0 || lo.abs().max(hi.abs()) < 1e5 {
+        return tick(v);
+    }
+    let text = format!("{v:.2e}");
+    let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+    let mantissa = mantissa.trim_end_matches('0');
+    let mantissa = if mantissa.ends_with('.') {
+        format!("{mantissa}0")
+    } else {
+        mantissa.to_string()
+    };
+    format!("{mantissa}e{exponent}")
+}
+
 /// A tick label: few digits, scientific where the magnitude asks for it.
 pub fn tick(v: f64) -> String {
     let a = v.abs();
@@ -391,8 +409,8 @@ where
         .y_desc(panel.y.label.as_str())
         .x_labels(labels(xr, panel.x.log))
         .y_labels(labels(yr, panel.y.log))
-        .x_label_formatter(&|v| tick(snap(*v, xr)))
-        .y_label_formatter(&|v| tick(snap(*v, yr)))
+        .x_label_formatter(&|v| axis_tick(snap(*v, xr), xr))
+        .y_label_formatter(&|v| axis_tick(snap(*v, yr), yr))
         .light_line_style(RGBColor(238, 238, 238))
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
@@ -558,5 +576,16 @@ mod tests {
         assert_eq!(tick(1500.0), "1500");
         assert_eq!(tick(2.0e9), "2.0e9");
         assert_eq!(tick(0.0125), "0.0125");
+    }
+
+    #[test]
+    fn an_axis_that_reaches_1e5_labels_every_tick_alike() {
+        let scaling = (1e3, 1e6);
+        assert_eq!(axis_tick(1e4, scaling), "1.0e4");
+        assert_eq!(axis_tick(1e5, scaling), "1.0e5");
+        assert_eq!(axis_tick(1.25e5, (0.0, 2e5)), "1.25e5");
+        assert_eq!(axis_tick(-2.5e4, (-5e4, 1e5)), "-2.5e4");
+        assert_eq!(axis_tick(0.0, scaling), "0");
+        assert_eq!(axis_tick(1500.0, (0.0, 3000.0)), "1500");
     }
 }
