@@ -51,6 +51,9 @@ pub struct Run {
     pub cpu: Option<f64>,
     /// Peak resident memory of the process while it ran, bytes.
     pub peak_memory: Option<u64>,
+    /// Whether no other stage ran in its process while it did, so that its wall and CPU
+    /// seconds and peak memory are its own (None: its manifest predates the record).
+    pub alone: Option<bool>,
     /// Elements of its model.
     pub elements: Option<u64>,
     /// Time steps.
@@ -201,6 +204,7 @@ fn runs_of(
             wall: m["wall_seconds"].as_f64().unwrap_or(f64::NAN),
             cpu: m["cpu_seconds"].as_f64(),
             peak_memory: m["peak_memory_bytes"].as_u64(),
+            alone: m["ran_alone"].as_bool(),
             elements: m["rows"]["elements"].as_u64(),
             steps: m["steps"].as_u64(),
         });
@@ -307,6 +311,12 @@ pub fn table(study: &Study) -> Table {
         .unit("s")
         .opt_u64s("peak_memory_bytes", rows.iter().map(|r| r.1.peak_memory))
         .unit("B")
+        .opt_bools("ran_alone", rows.iter().map(|r| r.1.alone))
+        .meta(
+            "meaning",
+            "no other stage ran in its process while it did: wall_s, cpu_s and \
+             peak_memory_bytes are its own",
+        )
         .opt_u64s("elements", rows.iter().map(|r| r.1.elements))
         .unit("1")
         .opt_u64s("steps", rows.iter().map(|r| r.1.steps))
@@ -386,6 +396,18 @@ pub fn markdown(study: &Study, pipeline: &str) -> String {
          {:.0} s of wall time.\n",
         study.stages, study.total_wall
     );
+    let runs: Vec<&Run> = study.cases.iter().flat_map(|c| &c.runs).collect();
+    let beside = runs.iter().filter(|r| r.alone == Some(false)).count();
+    if beside > 0 {
+        let _ = writeln!(
+            out,
+            "\n**{beside} of {} runs ran beside other stages** (marked *): their wall and CPU \
+             seconds and peak memory are shared with those stages. For costs of their own run the \
+             study with `--jobs 1` into an empty cache (`--cache DIR`: a cached object, forced \
+             or not, keeps the manifest it was made with).",
+            runs.len()
+        );
+    }
     for case in &study.cases {
         let _ = writeln!(out, "\n## {}\n\nReference (dt -> 0):\n", case.name);
         for f in &case.figures {
@@ -415,10 +437,11 @@ pub fn markdown(study: &Study, pipeline: &str) -> String {
             let r = &case.runs[k];
             let _ = write!(
                 out,
-                "| {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {}{} | {} | {} | {} | {} |",
                 r.setting(),
                 r.family,
                 shown(Some(r.wall), 3),
+                if r.alone == Some(false) { " *" } else { "" },
                 shown(r.cpu, 3),
                 shown(r.peak_memory.map(|b| b as f64 / 1048576.0), 3),
                 r.elements.map_or("-".into(), |e| e.to_string()),

@@ -2,6 +2,9 @@
 //! rupture's Vr against the time step with the verlet integrator; the accuracy study of a
 //! two-point sweep (its table, Markdown and plot); the P speed kept by the resolution rule.
 
+use arrow_array::Array;
+use arrow_array::cast::AsArray;
+
 use crate::support::{Project, short_fault, stage_dir};
 use edem_pipe::tables::summary::number;
 use edem_pipe::tables::{Columns, Table, read_parquet};
@@ -156,6 +159,20 @@ fn a_two_point_study_writes_its_table_markdown_and_plot() {
         "{md}"
     );
     assert!(md.contains("| dt_fraction=0.2 | pair, over dt |"), "{md}");
+    // whether a run's costs are its own, in the table and in the Markdown alike
+    let alone = t.column_by_name("ran_alone").expect("a ran_alone column");
+    assert_eq!(alone.null_count(), 0);
+    let alone = alone.as_boolean();
+    let beside = (0..t.num_rows())
+        .step_by(2)
+        .filter(|&k| !alone.value(k))
+        .count();
+    assert_eq!(
+        md.contains(&format!("**{beside} of 2 runs ran beside other stages**")),
+        beside > 0,
+        "{md}"
+    );
+    assert_eq!(md.matches(" * |").count(), beside, "{md}");
     let png = std::fs::read(dir.join("accuracy.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     assert!(r.stdout.contains("wrote "), "{}", r.describe());
@@ -242,4 +259,47 @@ fn the_resolution_rule_keeps_the_measured_p_speed_within_two_percent() {
     // the bound goes as r: half the radius, half the time step at one fraction
     let ratio = number(&fine, "dt_s") / number(&coarse, "dt_s");
     assert!((ratio - 0.5).abs() < 0.01, "{ratio}");
+}
+
+/// Two presses of one bonded fault, ready together.
+const TWO_PRESSES: &str = "pipeline: beside
+seed: 3
+defaults: {dt: 1.0e-4}
+materials:
+  rock: {preset: paper-table-6-1, c_en: 2.0e6}
+stages:
+  fault: {kind: lattice, material: rock, rows: 5, columns: 60, radius: 2.5}
+  bonds: {kind: bond, needs: fault}
+  down: {kind: press, needs: bonds, displacement: -0.4, rate: 0.5, end_columns: follow}
+  up: {kind: press, needs: bonds, displacement: 0.4, rate: 0.5, end_columns: follow}
+";
+
+#[test]
+fn a_stage_records_whether_its_costs_are_its_own() {
+    let alone = |jobs: &str| {
+        let p = Project::new(&format!("accuracy-beside-{jobs}"));
+        p.write("pipelines/beside.yaml", TWO_PRESSES);
+        p.ok(&[
+            "run",
+            "pipelines/beside.yaml",
+            "--jobs",
+            jobs,
+            "--threads",
+            "1",
+        ]);
+        ["bonds", "down", "up"].map(|stage| {
+            let path = p
+                .dir
+                .join("results/beside")
+                .join(stage)
+                .join("manifest.json");
+            let m: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            m["ran_alone"].as_bool()
+        })
+    };
+    // two at a time: the presses start together and share the process; one at a time, each
+    // has its own
+    assert_eq!(alone("2"), [Some(true), Some(false), Some(false)]);
+    assert_eq!(alone("1"), [Some(true); 3]);
 }

@@ -5,6 +5,7 @@
 use std::fs::{self, File};
 use std::io;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use serde_json::{Value, json};
@@ -120,6 +121,7 @@ pub fn make_object(
     let temp = store.temp_dir(job.key).map_err(StageFailure::Write)?;
     let started = SystemTime::now();
     let clock = Instant::now();
+    let beside = Beside::start();
     let cpu_before = cpu_seconds();
     reset_peak_memory();
     let input = StageInput {
@@ -156,6 +158,7 @@ pub fn make_object(
         wall: clock.elapsed().as_secs_f64(),
         cpu: cpu_seconds().zip(cpu_before).map(|(a, b)| a - b),
         peak_memory: peak_memory(),
+        alone: beside.alone(),
         steps: match output.figures.get("steps").map(|f| &f.value) {
             Some(crate::tables::summary::Value::Count(n)) => Some(*n as u64),
             _ => None,
@@ -201,6 +204,8 @@ struct Timing {
     /// The process's peak resident memory while the stage ran, bytes (shared with any stage
     /// that ran beside it: `--jobs 1` gives a stage's own).
     peak_memory: Option<u64>,
+    /// Whether no other stage ran in this process while it did ([`Beside`]).
+    alone: bool,
     /// Time steps it took (its `steps` figure).
     steps: Option<u64>,
 }
@@ -291,6 +296,7 @@ fn write_object(
         "wall_seconds": timing.wall,
         "cpu_seconds": timing.cpu,
         "peak_memory_bytes": timing.peak_memory,
+        "ran_alone": timing.alone,
         "steps": timing.steps,
         "steps_per_second": timing.steps_per_second(),
         "threads": job.threads,
@@ -350,6 +356,38 @@ pub fn load_tables(dir: &Path) -> io::Result<Vec<Table>> {
             ))
         })
         .collect()
+}
+
+/// Stages making their objects in this process now, and how many ever started.
+static RUNNING: AtomicUsize = AtomicUsize::new(0);
+static STARTED: AtomicU64 = AtomicU64::new(0);
+
+/// Whether a stage ran alone in this process: no other stage running when it started and none
+/// started before it ended. Its wall and CPU seconds and peak memory are its own only then (two
+/// stages side by side share the cores, the process's CPU clock and its memory high-water mark,
+/// which each stage resets as it starts). Dropped, the stage no longer counts as running.
+struct Beside {
+    others_at_start: usize,
+    started_as: u64,
+}
+
+impl Beside {
+    fn start() -> Beside {
+        Beside {
+            others_at_start: RUNNING.fetch_add(1, Ordering::SeqCst),
+            started_as: STARTED.fetch_add(1, Ordering::SeqCst) + 1,
+        }
+    }
+
+    fn alone(&self) -> bool {
+        self.others_at_start == 0 && STARTED.load(Ordering::SeqCst) == self.started_as
+    }
+}
+
+impl Drop for Beside {
+    fn drop(&mut self) {
+        RUNNING.fetch_sub(1, Ordering::SeqCst);
+    }
 }
 
 /// Resets the process's peak resident memory (Linux: `/proc/self/clear_refs`), where the
