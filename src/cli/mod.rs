@@ -264,7 +264,6 @@ pub fn cached_dirs(loaded: &Loaded) -> Result<Vec<Option<std::path::PathBuf>>, C
         .collect())
 }
 
-/// The threads to use: as given, else every core.
 /// `--threads` and `--jobs`: as given, else the cores of this machine.
 fn threads(t: Option<usize>) -> usize {
     t.unwrap_or_else(cores)
