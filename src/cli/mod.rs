@@ -13,6 +13,7 @@ pub mod history;
 pub mod json;
 pub mod plot;
 pub mod progress;
+pub mod results_stamp;
 pub mod run;
 pub mod show;
 pub mod timestep;

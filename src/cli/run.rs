@@ -148,6 +148,14 @@ pub(super) fn write_figures(
     reports: &[StageReport],
     golden: Option<&std::path::Path>,
 ) -> Result<(), CliError> {
+    let dir = results.join(&loaded.pipeline.name);
+    let stamp = super::results_stamp::stamp(file, loaded.pipeline.stages.len(), reports, golden);
+    if let Some(stamp) = &stamp
+        && super::results_stamp::holds(&dir, stamp)
+    {
+        return Ok(());
+    }
+    super::results_stamp::forget(&dir);
     let objects = executor::finished_objects(&loaded.store, reports);
     write_report_page(results, loaded, file, reports)?;
     crate::pipeline::figures::write_run_table(
@@ -158,13 +166,16 @@ pub(super) fn write_figures(
         golden,
     )
     .map_err(|error| CliError::Io {
-        path: results
-            .join(&loaded.pipeline.name)
-            .join("figures.parquet")
-            .display()
-            .to_string(),
+        path: dir.join("figures.parquet").display().to_string(),
         error,
-    })
+    })?;
+    if let Some(stamp) = &stamp {
+        super::results_stamp::record(&dir, stamp).map_err(|error| CliError::Io {
+            path: dir.display().to_string(),
+            error,
+        })?;
+    }
+    Ok(())
 }
 
 /// `results/<pipeline>/report.{html,md}`: every stage of the pipeline, those this run did not

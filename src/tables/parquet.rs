@@ -141,8 +141,10 @@ mod quiet_panics {
 }
 
 fn read_parquet_unguarded(path: &Path) -> io::Result<RecordBatch> {
-    let file = File::open(path)?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| {
+    // one read of the whole file: the tables are small, and parsing from memory spares the
+    // reader a duplicated descriptor, a seek and a close per column chunk
+    let data = bytes::Bytes::from(std::fs::read(path)?);
+    let builder = ParquetRecordBatchReaderBuilder::try_new(data).map_err(|e| {
         io::Error::new(
             io::ErrorKind::InvalidData,
             format!("{}: {e}", path.display()),

@@ -207,3 +207,33 @@ fn results_go_beside_the_project_linked_relatively_and_one_name_has_one_owner() 
     std::fs::remove_file(&file).unwrap();
     p.ok(&["run", "pipelines/copy.yaml"]);
 }
+
+#[test]
+fn a_fully_cached_rerun_rewrites_no_results_made_of_the_same_inputs() {
+    let p = Project::new("results-stamp");
+    p.write("pipelines/demo.yaml", DEMO);
+    let dir = p.dir.join("results/demo");
+    let report = || std::fs::read_to_string(dir.join("report.md")).unwrap();
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    assert!(report().contains("ran (new)"), "{}", report());
+    // the first cached run writes the page of a cached run
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    assert!(!report().contains("ran (new)"), "{}", report());
+    // the next finds the same inputs and writes nothing
+    std::fs::write(dir.join("report.md"), "left as it was").unwrap();
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    assert_eq!(report(), "left as it was");
+    // a comment in the file (no stage changes) and a missing file are new inputs
+    p.write("pipelines/demo.yaml", &format!("# a comment\n{DEMO}"));
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    assert!(report().contains("cached"), "{}", report());
+    std::fs::write(dir.join("report.md"), "left as it was").unwrap();
+    std::fs::remove_file(dir.join("figures.parquet")).unwrap();
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    assert!(report().contains("cached") && dir.join("figures.parquet").is_file());
+    // so is a golden file beside the project
+    std::fs::write(dir.join("report.md"), "left as it was").unwrap();
+    p.write("golden/demo.yaml", "pipeline: demo\nfigures: {}\n");
+    p.ok(&["run", "pipelines/demo.yaml"]);
+    assert!(report().contains("cached"), "{}", report());
+}
