@@ -147,3 +147,39 @@ fn effect_cost_case_p(bencher: Bencher, variant: &str) {
 fn energy_ledger_case_p(bencher: Bencher, ledger: bool) {
     run_case(bencher, 1, 5, 300, 20_000, Effects::default(), ledger);
 }
+
+/// What the passes' instruction set buys (`kernel/isa.rs`): case P and case S on one thread,
+/// with the energy ledger, the passes' inner loops compiled for the baseline (SSE2) and for
+/// AVX2 (the default where the processor has it; the same bits).
+#[divan::bench(args = ["P baseline", "P avx2", "S baseline", "S avx2"], sample_count = 3, sample_size = 1)]
+fn isa(bencher: Bencher, variant: &str) {
+    let (case, set) = variant.split_once(' ').unwrap_or((variant, "avx2"));
+    let (rows, columns, steps) = if case == "P" {
+        (5, 300, 20_000)
+    } else {
+        (250, 400, 400)
+    };
+    let isa = if set == "baseline" {
+        Isa::Baseline
+    } else {
+        Isa::Avx2
+    };
+    if !isa.available() {
+        eprintln!("isa: this processor has no {set}; {variant} runs the baseline");
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    bencher
+        .counter(ItemsCount::new(rows as u64 * columns as u64 * steps))
+        .with_inputs(|| {
+            let mut sim = scene_with(rows, columns, Effects::default(), true);
+            sim.set_isa(isa);
+            sim
+        })
+        .bench_local_values(|mut sim| {
+            pool.install(|| black_box(sim.run(steps)));
+            sim
+        });
+}

@@ -12,7 +12,9 @@ if [ ! -f "$peer" ]; then
   exit 2
 fi
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
-edem=$(cargo bench --quiet --bench scaling -- --cases 2>/dev/null | grep '^edem ')
+out=$(cargo bench --quiet --bench scaling -- --cases 2>/dev/null)
+edem=$(grep '^edem ' <<<"$out")
+isa=$(awk '/^isa / {print $2}' <<<"$out")
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 declare -A lammps
 for case in P S; do
@@ -31,4 +33,4 @@ while read -r _ case threads ledger seconds ns peak; do
       c, t, g, s, n, l, l / (e * k) * 1e9, s / l, p / 1e6 }'
 done <<<"$edem"
 echo
-echo "nproc $(nproc); load before $load_before, after $load_after"
+echo "nproc $(nproc); load before $load_before, after $load_after; edem-pipe's passes compiled for $isa"

@@ -5,7 +5,7 @@
 //! median of three runs. Prints a table with the memory of each model per element and writes
 //! `target/bench/scaling.csv` and the log-log plot `target/bench/scaling.png`.
 //!
-//! Each run is a process of its own (this binary again, `--one ROWS COLUMNS THREADS STEPS`), so
+//! Each run is a process of its own (this binary again, `--one ROWS COLUMNS THREADS STEPS LEDGER [baseline]`), so
 //! that its peak resident memory (`VmHWM`) is its model's: memory per element is that peak less
 //! the peak of a process that builds nothing, over the elements.
 
@@ -58,6 +58,11 @@ fn one(args: &[String]) {
     let n = |k: usize| args.get(k).and_then(|a| a.parse::<u64>().ok()).unwrap_or(0);
     let (rows, columns, threads, steps) = (n(0) as usize, n(1) as usize, n(2) as usize, n(3));
     let ledger = n(4) == 1;
+    // an optional sixth word: the instruction set of the passes (default: the best there is)
+    let isa = match args.get(5).map(String::as_str) {
+        Some("baseline") => Isa::Baseline,
+        _ => Isa::best(),
+    };
     let mut seconds = 0.0;
     if rows > 0 {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -65,6 +70,7 @@ fn one(args: &[String]) {
             .build()
             .expect("a pool");
         let mut sim = scene(rows, columns, ledger);
+        sim.set_isa(isa);
         pool.install(|| sim.run(1));
         let clock = Instant::now();
         pool.install(|| sim.run(steps));
@@ -162,8 +168,10 @@ fn main() {
 
 /// `--cases` (for `benches/peers.sh`): the kernel issue's cases P and S on 1 and 2 threads,
 /// without and with the energy ledger, the median of three runs each, one line per run:
-/// `edem CASE THREADS LEDGER SECONDS NS_PER_ELEMENT_STEP PEAK_BYTES`.
+/// `edem CASE THREADS LEDGER SECONDS NS_PER_ELEMENT_STEP PEAK_BYTES`, after a line `isa NAME`
+/// (the instruction set of the passes).
 fn cases() {
+    println!("isa {}", Isa::best().name());
     for (name, r, c, steps) in [("P", 5, 300, 20_000u64), ("S", 250, 400, 2_000)] {
         for threads in [1, 2] {
             for ledger in [false, true] {

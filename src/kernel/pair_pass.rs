@@ -12,6 +12,7 @@ use rayon::prelude::*;
 use super::contact_law::{PairGeometry, element_contact};
 use super::elements::ElementSet;
 use super::energy::{BLOCK, BondCarry, DashpotCarry, PairEnergy, PairSums};
+use super::isa::Isa;
 use super::material::ContactConstants;
 use super::neighbours::ContactList;
 use super::pore_law::{PoreConstants, pore_spring, shear_strain};
@@ -62,6 +63,8 @@ pub struct PairInputs<'a> {
     pub step: u64,
     /// The ledger's carries that this step's passes read (see [`Carried`]).
     pub carried: Carried,
+    /// The instruction set of the inner loops (the same bits with any).
+    pub isa: Isa,
 }
 
 /// Which of the ledger's carries (`energy.rs`) hold the step before, for this step's passes
@@ -126,24 +129,42 @@ pub struct Kinematics {
     pub division: u32,
 }
 
-/// Packs the element arrays into `out` (see [`Kinematics`]).
-pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>) {
+/// Packs the element arrays into `out` (see [`Kinematics`]), the loop compiled for `isa`.
+pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa) {
     out.resize(e.len(), Kinematics::default());
     let c = chunk_len(e.len(), 4 * MIN_PAIRS_PER_TASK);
     out.par_chunks_mut(c).enumerate().for_each(|(chunk, out)| {
-        for (local, k) in out.iter_mut().enumerate() {
-            let i = chunk * c + local;
-            *k = Kinematics {
-                x: e.x[i],
-                z: e.z[i],
-                dx: e.step_dx[i],
-                dz: e.step_dz[i],
-                r_dphi: e.radius[i] * e.step_dphi[i],
-                radius: e.radius[i],
-                r_phi: e.radius[i] * e.phi[i],
-                division: e.division[i],
-            };
-        }
+        isa.run(
+            #[inline(always)]
+            || {
+                let (first, n) = (chunk * c, out.len());
+                let range = first..first + n;
+                let (x, z, dx, dz) = (
+                    &e.x[range.clone()],
+                    &e.z[range.clone()],
+                    &e.step_dx[range.clone()],
+                    &e.step_dz[range.clone()],
+                );
+                let (dphi, radius, phi, division) = (
+                    &e.step_dphi[range.clone()],
+                    &e.radius[range.clone()],
+                    &e.phi[range.clone()],
+                    &e.division[range],
+                );
+                for (l, k) in out.iter_mut().enumerate() {
+                    *k = Kinematics {
+                        x: x[l],
+                        z: z[l],
+                        dx: dx[l],
+                        dz: dz[l],
+                        r_dphi: radius[l] * dphi[l],
+                        radius: radius[l],
+                        r_phi: radius[l] * phi[l],
+                        division: division[l],
+                    };
+                }
+            },
+        )
     });
 }
 
@@ -254,105 +275,114 @@ pub fn bond_pass<
                     sums,
                 ),
             )| {
-                let mut broke = 0;
-                let mut block = PairSums::default();
-                let n = rest.len();
-                let rows = rest
-                    .iter()
-                    .zip(state.iter_mut())
-                    .zip(cracked.iter_mut())
-                    .zip(contact_shear.iter_mut())
-                    .zip(out.chunks_exact_mut(2))
-                    .zip(carry.iter_mut())
-                    .enumerate();
-                for (local, (((((bond, state), cracked), contact_shear), out), carry)) in rows {
-                    let (a, b) = (&kin[bond.i as usize], &kin[bond.j as usize]);
-                    let g = geometry::<ROT>(a, b);
-                    let division = a.division as usize;
-                    let contact = &input.contact_table[division * input.divisions + division];
-                    let mut energy = PairEnergy::default();
-                    if close {
-                        // the half step after the last one, over the increments just taken
-                        let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
-                        block.dashpot_after_last +=
-                            carry.dashpot.half_work(a.dx - b.dx, a.dz - b.dz, turn);
-                    }
-                    // a pore spring's strain at the step before (for the energy a crack releases)
-                    let previous = if known {
-                        (carry.strain, carry.shear_strain)
-                    } else {
-                        (f64::NAN, f64::NAN)
-                    };
-                    let (mut normal, mut shear) =
-                        element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
-                            &g,
-                            a.radius + b.radius - g.distance,
-                            contact,
-                            input.rate,
-                            contact_shear,
-                            &mut energy,
-                        );
-                    let mut moment_shear = shear;
-                    if PORE {
-                        let rotation = if ROT {
-                            a.r_phi + b.r_phi - bond.rotation
-                        } else {
-                            0.0
-                        };
-                        let base = &input.pore_table[division];
-                        let scaled;
-                        let constants = if strength.is_empty() {
-                            base
-                        } else {
-                            scaled = strength[chunk * c + local].apply(base);
-                            &scaled
-                        };
-                        let radii = a.radius + b.radius;
-                        let strain = shear_strain(
-                            &g,
-                            bond.dx,
-                            bond.dz,
-                            bond.length,
-                            rotation,
-                            radii,
-                            constants.shear_law,
-                        );
-                        let response = pore_spring::<PORE_DASHPOT, ENERGY>(
-                            &g,
-                            bond.length,
-                            &strain,
-                            constants,
-                            input.rate,
-                            state,
-                            cracked,
-                            &mut energy,
-                            previous,
-                        );
-                        normal += response.normal;
-                        shear += response.shear;
-                        moment_shear += response.moment_shear;
-                        if let Some((why, fpn, fps)) = response.broke {
-                            cause[local] = Some(why);
-                            at[local] = input.step;
-                            break_normal[local] = fpn;
-                            break_shear[local] = fps;
-                            broke += 1;
+                input.isa.run(
+                    #[inline(always)]
+                    || {
+                        let mut broke = 0;
+                        let mut block = PairSums::default();
+                        let n = rest.len();
+                        let rows = rest
+                            .iter()
+                            .zip(state.iter_mut())
+                            .zip(cracked.iter_mut())
+                            .zip(contact_shear.iter_mut())
+                            .zip(out.chunks_exact_mut(2))
+                            .zip(carry.iter_mut())
+                            .enumerate();
+                        for (local, (((((bond, state), cracked), contact_shear), out), carry)) in
+                            rows
+                        {
+                            let (a, b) = (&kin[bond.i as usize], &kin[bond.j as usize]);
+                            let g = geometry::<ROT>(a, b);
+                            let division = a.division as usize;
+                            let contact =
+                                &input.contact_table[division * input.divisions + division];
+                            let mut energy = PairEnergy::default();
+                            if close {
+                                // the half step after the last one, over the increments just taken
+                                let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
+                                block.dashpot_after_last +=
+                                    carry.dashpot.half_work(a.dx - b.dx, a.dz - b.dz, turn);
+                            }
+                            // a pore spring's strain at the step before (for the energy a crack releases)
+                            let previous = if known {
+                                (carry.strain, carry.shear_strain)
+                            } else {
+                                (f64::NAN, f64::NAN)
+                            };
+                            let (mut normal, mut shear) =
+                                element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
+                                    &g,
+                                    a.radius + b.radius - g.distance,
+                                    contact,
+                                    input.rate,
+                                    contact_shear,
+                                    &mut energy,
+                                );
+                            let mut moment_shear = shear;
+                            if PORE {
+                                let rotation = if ROT {
+                                    a.r_phi + b.r_phi - bond.rotation
+                                } else {
+                                    0.0
+                                };
+                                let base = &input.pore_table[division];
+                                let scaled;
+                                let constants = if strength.is_empty() {
+                                    base
+                                } else {
+                                    scaled = strength[chunk * c + local].apply(base);
+                                    &scaled
+                                };
+                                let radii = a.radius + b.radius;
+                                let strain = shear_strain(
+                                    &g,
+                                    bond.dx,
+                                    bond.dz,
+                                    bond.length,
+                                    rotation,
+                                    radii,
+                                    constants.shear_law,
+                                );
+                                let response = pore_spring::<PORE_DASHPOT, ENERGY>(
+                                    &g,
+                                    bond.length,
+                                    &strain,
+                                    constants,
+                                    input.rate,
+                                    state,
+                                    cracked,
+                                    &mut energy,
+                                    previous,
+                                );
+                                normal += response.normal;
+                                shear += response.shear;
+                                moment_shear += response.moment_shear;
+                                if let Some((why, fpn, fps)) = response.broke {
+                                    cause[local] = Some(why);
+                                    at[local] = input.step;
+                                    break_normal[local] = fpn;
+                                    break_shear[local] = fps;
+                                    broke += 1;
+                                }
+                            }
+                            if ENERGY {
+                                if dashpots {
+                                    carry.dashpot = energy.dashpot_carry(g.nx, g.nz);
+                                }
+                                if PORE {
+                                    carry.strain = energy.pore_strain;
+                                    carry.shear_strain = energy.pore_shear_strain;
+                                }
+                                add_to_block(&mut block, &energy, sums, local, n);
+                            }
+                            let r =
+                                g.resultants_split(normal, shear, moment_shear, a.radius, b.radius);
+                            write_halves(out, r);
                         }
-                    }
-                    if ENERGY {
-                        if dashpots {
-                            carry.dashpot = energy.dashpot_carry(g.nx, g.nz);
-                        }
-                        if PORE {
-                            carry.strain = energy.pore_strain;
-                            carry.shear_strain = energy.pore_shear_strain;
-                        }
-                        add_to_block(&mut block, &energy, sums, local, n);
-                    }
-                    let r = g.resultants_split(normal, shear, moment_shear, a.radius, b.radius);
-                    write_halves(out, r);
-                }
-                broke
+                        broke
+                    },
+                )
             },
         )
         .sum()
@@ -390,39 +420,45 @@ pub fn contact_pass<
     )
         .into_par_iter()
         .for_each(|(ci, cj, history, out, carry, sums)| {
-            let mut block = PairSums::default();
-            let n = ci.len();
-            let rows = ci
-                .iter()
-                .zip(cj)
-                .zip(history.iter_mut())
-                .zip(out.chunks_exact_mut(2))
-                .zip(carry.iter_mut())
-                .enumerate();
-            for (local, ((((&i, &j), history), out), carry)) in rows {
-                let (a, b) = (&kin[i as usize], &kin[j as usize]);
-                let g = geometry::<ROT>(a, b);
-                let table = a.division as usize * input.divisions + b.division as usize;
-                let mut energy = PairEnergy::default();
-                if close {
-                    let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
-                    block.dashpot_after_last += carry.half_work(a.dx - b.dx, a.dz - b.dz, turn);
-                }
-                let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
-                    &g,
-                    a.radius + b.radius - g.distance,
-                    &input.contact_table[table],
-                    input.rate,
-                    history,
-                    &mut energy,
-                );
-                if ENERGY {
-                    if CONTACT_DASHPOT {
-                        *carry = energy.dashpot_carry(g.nx, g.nz);
+            input.isa.run(
+                #[inline(always)]
+                || {
+                    let mut block = PairSums::default();
+                    let n = ci.len();
+                    let rows = ci
+                        .iter()
+                        .zip(cj)
+                        .zip(history.iter_mut())
+                        .zip(out.chunks_exact_mut(2))
+                        .zip(carry.iter_mut())
+                        .enumerate();
+                    for (local, ((((&i, &j), history), out), carry)) in rows {
+                        let (a, b) = (&kin[i as usize], &kin[j as usize]);
+                        let g = geometry::<ROT>(a, b);
+                        let table = a.division as usize * input.divisions + b.division as usize;
+                        let mut energy = PairEnergy::default();
+                        if close {
+                            let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
+                            block.dashpot_after_last +=
+                                carry.half_work(a.dx - b.dx, a.dz - b.dz, turn);
+                        }
+                        let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
+                            &g,
+                            a.radius + b.radius - g.distance,
+                            &input.contact_table[table],
+                            input.rate,
+                            history,
+                            &mut energy,
+                        );
+                        if ENERGY {
+                            if CONTACT_DASHPOT {
+                                *carry = energy.dashpot_carry(g.nx, g.nz);
+                            }
+                            add_to_block(&mut block, &energy, sums, local, n);
+                        }
+                        write_halves(out, g.resultants(normal, shear, a.radius, b.radius));
                     }
-                    add_to_block(&mut block, &energy, sums, local, n);
-                }
-                write_halves(out, g.resultants(normal, shear, a.radius, b.radius));
-            }
+                },
+            )
         });
 }

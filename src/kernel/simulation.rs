@@ -11,6 +11,7 @@ use super::elements::ElementSet;
 use super::energy::{BLOCK, BondCarry, DashpotCarry, ElementEnergy, EnergyLedger, PairSums};
 pub use super::error::KernelError;
 use super::integrators::Integrator;
+use super::isa::Isa;
 use super::material::{ContactConstants, Material};
 use super::neighbours::{ContactList, Neighbours};
 use super::pair_pass::{
@@ -140,6 +141,8 @@ pub struct Simulation {
     active: Effects,
     /// The effects some step computed.
     ran: Effects,
+    /// The instruction set of the passes' inner loops (`isa.rs`): the best the processor has.
+    isa: Isa,
 }
 
 impl Simulation {
@@ -214,6 +217,7 @@ impl Simulation {
             ledger: config.energy_ledger.then(EnergyLedger::default),
             active: config.effects,
             ran: Effects::NONE,
+            isa: Isa::best(),
         };
         sim.rebuild_tables();
         sim.bond_rest = pack_bonds(&sim.pore_springs);
@@ -337,6 +341,18 @@ impl Simulation {
         self.ledger = on.then(EnergyLedger::default);
     }
 
+    /// Compiles the passes' inner loops for `isa` from the next step on (a set this processor
+    /// lacks runs the baseline). Results are the same bits with any; the default is
+    /// [`Isa::best`].
+    pub fn set_isa(&mut self, isa: Isa) {
+        self.isa = isa;
+    }
+
+    /// The instruction set the passes run with.
+    pub fn isa(&self) -> Isa {
+        self.isa
+    }
+
     /// The energy ledger after the last step, when the scene keeps one.
     pub fn energy(&self) -> Option<&EnergyLedger> {
         self.ledger.as_ref()
@@ -430,7 +446,7 @@ impl Simulation {
             report.rebuilt = true;
         }
         // 2. pairs
-        pack_kinematics(&self.elements, &mut self.kinematics);
+        pack_kinematics(&self.elements, &mut self.kinematics, self.isa);
         self.ran = self.ran.or(fx);
         let (nb, nc) = (self.pore_springs.len(), self.neighbours.contacts.len());
         self.pair_force.resize(2 * (nb + nc), [0.0; 3]);
@@ -459,6 +475,7 @@ impl Simulation {
             rate: 1.0 / self.config.dt,
             step: self.step,
             carried,
+            isa: self.isa,
         };
         let pores = &mut self.pore_springs;
         report.breaks = dispatch!(bond_pass [];
@@ -485,6 +502,7 @@ impl Simulation {
             dt: self.config.dt,
             gravity: self.config.gravity,
             global_damping: self.config.global_damping,
+            isa: self.isa,
         };
         let elements = &mut self.elements;
         let force = &mut self.force;
