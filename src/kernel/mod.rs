@@ -15,6 +15,7 @@ pub mod isa;
 pub mod lattice;
 pub mod material;
 pub mod neighbours;
+pub mod packing;
 pub mod pair_pass;
 pub mod pore_law;
 pub mod pore_springs;

@@ -14,10 +14,8 @@ use super::integrators::Integrator;
 use super::isa::Isa;
 use super::material::{ContactConstants, Material};
 use super::neighbours::{ContactList, Neighbours};
-use super::pair_pass::{
-    BondRest, Carried, Kinematics, PairInputs, bond_pass, contact_pass, dispatch, pack_bonds,
-    pack_kinematics,
-};
+use super::packing::{BondRest, Kinematics, pack_bonds, pack_kinematics};
+use super::pair_pass::{Carried, PairInputs, bond_pass, contact_pass, dispatch};
 use super::pore_law::BreakCause;
 use super::pore_law::PoreConstants;
 use super::pore_springs::{BreakEvent, PoreSpringSet};

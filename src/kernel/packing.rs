@@ -1,0 +1,104 @@
+//! The records the pair passes read, packed from the struct-of-arrays sets: one per element
+//! (its kinematics, rebuilt at every step) and one per pore spring (its fixed rest data, rebuilt
+//! when the springs change).
+
+use rayon::prelude::*;
+
+use super::elements::ElementSet;
+use super::isa::Isa;
+use super::pair_pass::{MIN_PAIRS_PER_TASK, chunk_len};
+use super::pore_springs::PoreSpringSet;
+
+/// What the pair passes read of one element, packed into one cache line: with one record per
+/// element instead of eight arrays the pair loop keeps its pointers in registers and checks one
+/// index per element. Rebuilt from the element arrays at the start of every step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(64))]
+pub struct Kinematics {
+    /// Centre, m.
+    pub x: f64,
+    /// Centre, m.
+    pub z: f64,
+    /// Last step's increment Delta u_i, m.
+    pub dx: f64,
+    /// Last step's increment Delta w_i, m.
+    pub dz: f64,
+    /// r_i * Delta phi_i, m.
+    pub r_dphi: f64,
+    /// r_i, m.
+    pub radius: f64,
+    /// r_i * phi_i, m.
+    pub r_phi: f64,
+    /// Division.
+    pub division: u32,
+}
+
+/// Packs the element arrays into `out` (see [`Kinematics`]), the loop compiled for `isa`.
+pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa) {
+    out.resize(e.len(), Kinematics::default());
+    let c = chunk_len(e.len(), 4 * MIN_PAIRS_PER_TASK);
+    out.par_chunks_mut(c).enumerate().for_each(|(chunk, out)| {
+        isa.run(
+            #[inline(always)]
+            || {
+                let (first, n) = (chunk * c, out.len());
+                let range = first..first + n;
+                let (x, z, dx, dz) = (
+                    &e.x[range.clone()],
+                    &e.z[range.clone()],
+                    &e.step_dx[range.clone()],
+                    &e.step_dz[range.clone()],
+                );
+                let (dphi, radius, phi, division) = (
+                    &e.step_dphi[range.clone()],
+                    &e.radius[range.clone()],
+                    &e.phi[range.clone()],
+                    &e.division[range],
+                );
+                for (l, k) in out.iter_mut().enumerate() {
+                    *k = Kinematics {
+                        x: x[l],
+                        z: z[l],
+                        dx: dx[l],
+                        dz: dz[l],
+                        r_dphi: radius[l] * dphi[l],
+                        radius: radius[l],
+                        r_phi: radius[l] * phi[l],
+                        division: division[l],
+                    };
+                }
+            },
+        )
+    });
+}
+
+/// The fixed data of one pore spring, packed: the pair and its rest configuration (2.4.3).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BondRest {
+    /// First element.
+    pub i: u32,
+    /// Second element.
+    pub j: u32,
+    /// L, m.
+    pub length: f64,
+    /// Rest vector from i to j, m.
+    pub dx: f64,
+    /// Rest vector from i to j, m.
+    pub dz: f64,
+    /// r_i*phi_i + r_j*phi_j at setting, m.
+    pub rotation: f64,
+}
+
+/// Packs the pore springs' fixed data.
+pub fn pack_bonds(p: &PoreSpringSet) -> Vec<BondRest> {
+    (0..p.len())
+        .map(|k| BondRest {
+            i: p.i[k],
+            j: p.j[k],
+            length: p.rest_length[k],
+            dx: p.rest_dx[k],
+            dz: p.rest_dz[k],
+            rotation: p.rest_rotation[k],
+        })
+        .collect()
+}
