@@ -9,9 +9,9 @@ use super::energy::{BLOCK, ElementEnergy};
 use super::integrators::Integrator;
 use super::isa::Isa;
 use super::neighbours::GatherList;
-use super::pair_pass::chunk_len;
+use super::tasks::chunk_len;
 
-/// The least elements per rayon task (see `pair_pass::chunk_len`, `MIN_PAIRS_PER_TASK`: both
+/// The least elements per rayon task (see `tasks::chunk_len`, `MIN_PAIRS_PER_TASK`: both
 /// were divided by eight together).
 pub const MIN_ELEMENTS_PER_TASK: usize = 512;
 

@@ -21,6 +21,7 @@ pub mod pore_law;
 pub mod pore_springs;
 pub mod simulation;
 pub mod strength;
+pub mod tasks;
 pub mod timestep;
 pub mod wave_speeds;
 

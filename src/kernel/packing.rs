@@ -6,8 +6,8 @@ use rayon::prelude::*;
 
 use super::elements::ElementSet;
 use super::isa::Isa;
-use super::pair_pass::{MIN_PAIRS_PER_TASK, chunk_len};
 use super::pore_springs::PoreSpringSet;
+use super::tasks::{MIN_PAIRS_PER_TASK, chunk_len};
 
 /// What the pair passes read of one element, packed into one cache line: with one record per
 /// element instead of eight arrays the pair loop keeps its pointers in registers and checks one
