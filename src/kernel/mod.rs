@@ -2,7 +2,12 @@
 //! clocks, no printing). State lives in struct-of-arrays sets; [`Simulation::step`] is the
 //! cycle.
 
+#[cfg(target_arch = "x86_64")]
+pub mod bond_lanes;
+pub mod bond_pass;
 pub mod cell_grid;
+#[cfg(target_arch = "x86_64")]
+pub mod contact_lanes;
 pub mod contact_law;
 pub mod effects;
 pub mod element_pass;
@@ -12,6 +17,8 @@ pub mod error;
 pub mod guards;
 pub mod integrators;
 pub mod isa;
+#[cfg(target_arch = "x86_64")]
+pub mod lanes;
 pub mod lattice;
 pub mod material;
 pub mod neighbours;

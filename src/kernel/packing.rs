@@ -1,13 +1,49 @@
-//! The records the pair passes read, packed from the struct-of-arrays sets: one per element
-//! (its kinematics, rebuilt at every step) and one per pore spring (its fixed rest data, rebuilt
-//! when the springs change).
+//! What the pair passes read: the step's inputs ([`PairInputs`]) and the records packed from the
+//! struct-of-arrays sets, one per element (its kinematics, rebuilt at every step) and one per
+//! pore spring (its fixed rest data, rebuilt when the springs change).
 
 use rayon::prelude::*;
 
 use super::elements::ElementSet;
 use super::isa::Isa;
+use super::material::ContactConstants;
+use super::pore_law::PoreConstants;
 use super::pore_springs::PoreSpringSet;
 use super::tasks::{MIN_PAIRS_PER_TASK, chunk_len};
+
+/// What the pair passes read.
+pub struct PairInputs<'a> {
+    /// Element state at time t, with the last step's increments, packed.
+    pub kinematics: &'a [Kinematics],
+    /// Contact constants for each (division a, division b): index a*divisions + b.
+    pub contact_table: &'a [ContactConstants],
+    /// Pore constants of each division.
+    pub pore_table: &'a [PoreConstants],
+    /// Number of divisions.
+    pub divisions: usize,
+    /// 1/dt, s^-1.
+    pub rate: f64,
+    /// The step being computed (for break records).
+    pub step: u64,
+    /// The ledger's carries that this step's passes read (see [`Carried`]).
+    pub carried: Carried,
+    /// The instruction set of the inner loops (the same bits with any).
+    pub isa: Isa,
+}
+
+/// Which of the ledger's carries (`energy.rs`) hold the step before, for this step's passes
+/// to read: the pore springs' dashpots and strains, the contacts' dashpots. All false on the
+/// ledger's first step, and for a list that changed since (the carries of a changed list are
+/// closed before it changes).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Carried {
+    /// The bond carries' dashpot forces.
+    pub bond_dashpots: bool,
+    /// The bond carries' strains.
+    pub bond_strains: bool,
+    /// The contact carries.
+    pub contact_dashpots: bool,
+}
 
 /// What the pair passes read of one element, packed into one cache line: with one record per
 /// element instead of eight arrays the pair loop keeps its pointers in registers and checks one

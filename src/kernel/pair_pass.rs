@@ -1,7 +1,7 @@
-//! The pair pass: every pore-spring pair and every contact candidate evaluated once, in
-//! parallel, each writing its own slot of the pair-force buffer. Nothing is summed here, so the
-//! pass is deterministic for any thread count; `element_pass.rs` sums each element's slots in a
-//! fixed order.
+//! The pair passes: every pore-spring pair (`bond_pass.rs`) and every contact candidate (here)
+//! evaluated once, in parallel, each writing its own slot of the pair-force buffer. Nothing is
+//! summed here, so the passes are deterministic for any thread count; `element_pass.rs` sums
+//! each element's slots in a fixed order. This file also holds what both passes share.
 //!
 //! Each pass is specialised at compile time on the per-pair effects (friction, contact
 //! dashpots, pore springs, pore dashpots, rotation): a disabled effect is not in the loop that
@@ -9,14 +9,15 @@
 
 use rayon::prelude::*;
 
+#[cfg(target_arch = "x86_64")]
+use super::contact_lanes::four_contacts;
 use super::contact_law::{PairGeometry, element_contact};
-use super::energy::{BLOCK, BondCarry, DashpotCarry, PairEnergy, PairSums};
+use super::energy::{BLOCK, DashpotCarry, PairEnergy, PairSums};
 use super::isa::Isa;
-use super::material::ContactConstants;
+#[cfg(target_arch = "x86_64")]
+use super::lanes::Avx;
 use super::neighbours::ContactList;
-use super::packing::{BondRest, Kinematics};
-use super::pore_law::{PoreConstants, pore_spring, shear_strain};
-use super::pore_springs::PoreSpringSet;
+use super::packing::{Kinematics, PairInputs};
 use super::tasks::{MIN_PAIRS_PER_TASK, chunk_len};
 
 /// Calls `f::<b1, b2, ...>(args)` with the runtime booleans turned into const generics.
@@ -32,44 +33,10 @@ macro_rules! dispatch {
 }
 pub(crate) use dispatch;
 
-/// What the pair passes read.
-pub struct PairInputs<'a> {
-    /// Element state at time t, with the last step's increments, packed.
-    pub kinematics: &'a [Kinematics],
-    /// Contact constants for each (division a, division b): index a*divisions + b.
-    pub contact_table: &'a [ContactConstants],
-    /// Pore constants of each division.
-    pub pore_table: &'a [PoreConstants],
-    /// Number of divisions.
-    pub divisions: usize,
-    /// 1/dt, s^-1.
-    pub rate: f64,
-    /// The step being computed (for break records).
-    pub step: u64,
-    /// The ledger's carries that this step's passes read (see [`Carried`]).
-    pub carried: Carried,
-    /// The instruction set of the inner loops (the same bits with any).
-    pub isa: Isa,
-}
-
-/// Which of the ledger's carries (`energy.rs`) hold the step before, for this step's passes
-/// to read: the pore springs' dashpots and strains, the contacts' dashpots. All false on the
-/// ledger's first step, and for a list that changed since (the carries of a changed list are
-/// closed before it changes).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Carried {
-    /// The bond carries' dashpot forces.
-    pub bond_dashpots: bool,
-    /// The bond carries' strains.
-    pub bond_strains: bool,
-    /// The contact carries.
-    pub contact_dashpots: bool,
-}
-
 /// Adds a finished pair's share to its block's sum, and stores the sum at the block's end
 /// (`local` counts the pairs of a chunk, which starts on a block boundary; `n` is its length).
 #[inline(always)]
-fn add_to_block(
+pub(super) fn add_to_block(
     block: &mut PairSums,
     e: &PairEnergy,
     sums: &mut [PairSums],
@@ -85,202 +52,20 @@ fn add_to_block(
 /// Writes a pair's resultants [FX_i, FZ_i, M_i, M_j] as its two half-slots: [FX, FZ, M] on i
 /// and on j (Newton's third law: the force on j is exactly the negated force on i).
 #[inline(always)]
-fn write_halves(out: &mut [[f64; 3]], r: [f64; 4]) {
+pub(super) fn write_halves(out: &mut [[f64; 3]], r: [f64; 4]) {
     out[0] = [r[0], r[1], r[2]];
     out[1] = [-r[0], -r[1], r[3]];
 }
 
 #[inline(always)]
-fn geometry<const ROT: bool>(a: &Kinematics, b: &Kinematics) -> PairGeometry {
+pub(super) fn geometry<const ROT: bool>(a: &Kinematics, b: &Kinematics) -> PairGeometry {
     let rotation = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
     PairGeometry::new(b.x - a.x, b.z - a.z, a.dx - b.dx, a.dz - b.dz, rotation)
 }
 
-/// Pore-spring pairs: the element contact of the bonded pair and its pore spring from one
-/// geometry. Writes the half-slots `out[2k]` (on i) and `out[2k + 1]` (on j) and returns the
-/// number of pore springs that cracked in this step. `ENERGY` true adds the pairs' shares of
-/// the ledger into `sums` (one per [`BLOCK`] of pairs) and keeps in `carry` what the next step
-/// needs of each.
-#[allow(clippy::too_many_arguments)]
-pub fn bond_pass<
-    const FRICTION: bool,
-    const CONTACT_DASHPOT: bool,
-    const PORE: bool,
-    const PORE_DASHPOT: bool,
-    const ROT: bool,
-    const ENERGY: bool,
->(
-    input: &PairInputs,
-    rest: &[BondRest],
-    pores: &mut PoreSpringSet,
-    out: &mut [[f64; 3]],
-    carry: &mut [BondCarry],
-    sums: &mut [PairSums],
-) -> u32 {
-    let PoreSpringSet {
-        state,
-        cause,
-        broken_at_step,
-        break_normal_force,
-        break_shear_force,
-        cracked_shear_force,
-        contact_shear_force,
-        strength,
-        ..
-    } = pores;
-    let strength: &[_] = strength;
-    let kin = input.kinematics;
-    let dashpots = CONTACT_DASHPOT || PORE_DASHPOT;
-    let close = ENERGY && dashpots && input.carried.bond_dashpots;
-    let known = ENERGY && input.carried.bond_strains;
-    let c = chunk_len(rest.len(), MIN_PAIRS_PER_TASK);
-    (
-        rest.par_chunks(c),
-        state.par_chunks_mut(c),
-        cause.par_chunks_mut(c),
-        broken_at_step.par_chunks_mut(c),
-        break_normal_force.par_chunks_mut(c),
-        break_shear_force.par_chunks_mut(c),
-        cracked_shear_force.par_chunks_mut(c),
-        contact_shear_force.par_chunks_mut(c),
-        out.par_chunks_mut(2 * c),
-        carry.par_chunks_mut(c),
-        sums.par_chunks_mut(c / BLOCK),
-    )
-        .into_par_iter()
-        .enumerate()
-        .map(
-            |(
-                chunk,
-                (
-                    rest,
-                    state,
-                    cause,
-                    at,
-                    break_normal,
-                    break_shear,
-                    cracked,
-                    contact_shear,
-                    out,
-                    carry,
-                    sums,
-                ),
-            )| {
-                input.isa.run(
-                    #[inline(always)]
-                    || {
-                        let mut broke = 0;
-                        let mut block = PairSums::default();
-                        let n = rest.len();
-                        let rows = rest
-                            .iter()
-                            .zip(state.iter_mut())
-                            .zip(cracked.iter_mut())
-                            .zip(contact_shear.iter_mut())
-                            .zip(out.chunks_exact_mut(2))
-                            .zip(carry.iter_mut())
-                            .enumerate();
-                        for (local, (((((bond, state), cracked), contact_shear), out), carry)) in
-                            rows
-                        {
-                            let (a, b) = (&kin[bond.i as usize], &kin[bond.j as usize]);
-                            let g = geometry::<ROT>(a, b);
-                            let division = a.division as usize;
-                            let contact =
-                                &input.contact_table[division * input.divisions + division];
-                            let mut energy = PairEnergy::default();
-                            if close {
-                                // the half step after the last one, over the increments just taken
-                                let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
-                                block.dashpot_after_last +=
-                                    carry.dashpot.half_work(a.dx - b.dx, a.dz - b.dz, turn);
-                            }
-                            // a pore spring's strain at the step before (for the energy a crack releases)
-                            let previous = if known {
-                                (carry.strain, carry.shear_strain)
-                            } else {
-                                (f64::NAN, f64::NAN)
-                            };
-                            let (mut normal, mut shear) =
-                                element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
-                                    &g,
-                                    a.radius + b.radius - g.distance,
-                                    contact,
-                                    input.rate,
-                                    contact_shear,
-                                    &mut energy,
-                                );
-                            let mut moment_shear = shear;
-                            if PORE {
-                                let rotation = if ROT {
-                                    a.r_phi + b.r_phi - bond.rotation
-                                } else {
-                                    0.0
-                                };
-                                let base = &input.pore_table[division];
-                                let scaled;
-                                let constants = if strength.is_empty() {
-                                    base
-                                } else {
-                                    scaled = strength[chunk * c + local].apply(base);
-                                    &scaled
-                                };
-                                let radii = a.radius + b.radius;
-                                let strain = shear_strain(
-                                    &g,
-                                    bond.dx,
-                                    bond.dz,
-                                    bond.length,
-                                    rotation,
-                                    radii,
-                                    constants.shear_law,
-                                );
-                                let response = pore_spring::<PORE_DASHPOT, ENERGY>(
-                                    &g,
-                                    bond.length,
-                                    &strain,
-                                    constants,
-                                    input.rate,
-                                    state,
-                                    cracked,
-                                    &mut energy,
-                                    previous,
-                                );
-                                normal += response.normal;
-                                shear += response.shear;
-                                moment_shear += response.moment_shear;
-                                if let Some((why, fpn, fps)) = response.broke {
-                                    cause[local] = Some(why);
-                                    at[local] = input.step;
-                                    break_normal[local] = fpn;
-                                    break_shear[local] = fps;
-                                    broke += 1;
-                                }
-                            }
-                            if ENERGY {
-                                if dashpots {
-                                    carry.dashpot = energy.dashpot_carry(g.nx, g.nz);
-                                }
-                                if PORE {
-                                    carry.strain = energy.pore_strain;
-                                    carry.shear_strain = energy.pore_shear_strain;
-                                }
-                                add_to_block(&mut block, &energy, sums, local, n);
-                            }
-                            let r =
-                                g.resultants_split(normal, shear, moment_shear, a.radius, b.radius);
-                            write_halves(out, r);
-                        }
-                        broke
-                    },
-                )
-            },
-        )
-        .sum()
-}
-
 /// Contact candidates without a pore spring. Writes the half-slots `out[2c]`, `out[2c + 1]`;
-/// `ENERGY` as for [`bond_pass`].
+/// `ENERGY` as for `bond_pass::bond_pass`. Where the processor has AVX2 the candidates go four
+/// at a time through `contact_lanes.rs` (the same bits).
 pub fn contact_pass<
     const FRICTION: bool,
     const CONTACT_DASHPOT: bool,
@@ -292,14 +77,15 @@ pub fn contact_pass<
     out: &mut [[f64; 3]],
     carry: &mut [DashpotCarry],
     sums: &mut [PairSums],
-) {
+) -> u32 {
     let ContactList {
         i: ci,
         j: cj,
         shear_force,
     } = contacts;
-    let kin = input.kinematics;
     let close = ENERGY && CONTACT_DASHPOT && input.carried.contact_dashpots;
+    #[cfg(target_arch = "x86_64")]
+    let lanes = (input.isa == Isa::Avx2).then(Avx::detect).flatten();
     let c = chunk_len(ci.len(), MIN_PAIRS_PER_TASK);
     (
         ci.par_chunks(c),
@@ -310,46 +96,169 @@ pub fn contact_pass<
         sums.par_chunks_mut(c / BLOCK),
     )
         .into_par_iter()
-        .for_each(|(ci, cj, history, out, carry, sums)| {
+        .map(|(i, j, history, out, carry, sums)| {
+            let n = i.len();
+            let mut pairs = ContactChunk {
+                i,
+                j: &j[..n],
+                history: &mut history[..n],
+                out: &mut out[..2 * n],
+                carry: &mut carry[..n],
+                sums,
+            };
             input.isa.run(
                 #[inline(always)]
                 || {
-                    let mut block = PairSums::default();
-                    let n = ci.len();
-                    let rows = ci
-                        .iter()
-                        .zip(cj)
-                        .zip(history.iter_mut())
-                        .zip(out.chunks_exact_mut(2))
-                        .zip(carry.iter_mut())
-                        .enumerate();
-                    for (local, ((((&i, &j), history), out), carry)) in rows {
-                        let (a, b) = (&kin[i as usize], &kin[j as usize]);
-                        let g = geometry::<ROT>(a, b);
-                        let table = a.division as usize * input.divisions + b.division as usize;
-                        let mut energy = PairEnergy::default();
-                        if close {
-                            let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
-                            block.dashpot_after_last +=
-                                carry.half_work(a.dx - b.dx, a.dz - b.dz, turn);
-                        }
-                        let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
-                            &g,
-                            a.radius + b.radius - g.distance,
-                            &input.contact_table[table],
-                            input.rate,
-                            history,
-                            &mut energy,
-                        );
-                        if ENERGY {
-                            if CONTACT_DASHPOT {
-                                *carry = energy.dashpot_carry(g.nx, g.nz);
-                            }
-                            add_to_block(&mut block, &energy, sums, local, n);
-                        }
-                        write_halves(out, g.resultants(normal, shear, a.radius, b.radius));
-                    }
+                    pairs.run::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(
+                        input,
+                        close,
+                        #[cfg(target_arch = "x86_64")]
+                        lanes,
+                    )
                 },
             )
-        });
+        })
+        .sum()
+}
+
+/// One rayon task's contact candidates, every slice of the chunk's length (`out` twice it).
+struct ContactChunk<'s> {
+    i: &'s [u32],
+    j: &'s [u32],
+    history: &'s mut [f64],
+    out: &'s mut [[f64; 3]],
+    carry: &'s mut [DashpotCarry],
+    sums: &'s mut [PairSums],
+}
+
+impl ContactChunk<'_> {
+    /// Every candidate of the chunk, four at a time in lanes where `lanes` and the pairs allow;
+    /// returns the number computed in lanes. `close`: the carries hold the step before.
+    #[inline(always)]
+    fn run<
+        const FRICTION: bool,
+        const CONTACT_DASHPOT: bool,
+        const ROT: bool,
+        const ENERGY: bool,
+    >(
+        &mut self,
+        input: &PairInputs,
+        close: bool,
+        #[cfg(target_arch = "x86_64")] lanes: Option<Avx>,
+    ) -> u32 {
+        let mut block = PairSums::default();
+        let (n, mut k, mut in_lanes) = (self.i.len(), 0, 0);
+        #[cfg(target_arch = "x86_64")]
+        if let Some(avx) = lanes {
+            while k + 4 <= n {
+                if self.four::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(
+                    avx, input, k, close, &mut block,
+                ) {
+                    in_lanes += 4;
+                } else {
+                    for k in k..k + 4 {
+                        self.one::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(
+                            input, k, close, &mut block,
+                        );
+                    }
+                }
+                k += 4;
+            }
+        }
+        for k in k..n {
+            self.one::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(input, k, close, &mut block);
+        }
+        in_lanes
+    }
+
+    /// Candidate `k`'s step by the scalar law.
+    #[inline(always)]
+    fn one<
+        const FRICTION: bool,
+        const CONTACT_DASHPOT: bool,
+        const ROT: bool,
+        const ENERGY: bool,
+    >(
+        &mut self,
+        input: &PairInputs,
+        k: usize,
+        close: bool,
+        block: &mut PairSums,
+    ) {
+        let kin = input.kinematics;
+        let (a, b) = (&kin[self.i[k] as usize], &kin[self.j[k] as usize]);
+        let g = geometry::<ROT>(a, b);
+        let table = a.division as usize * input.divisions + b.division as usize;
+        let mut energy = PairEnergy::default();
+        let carry = &mut self.carry[k];
+        if close {
+            let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
+            block.dashpot_after_last += carry.half_work(a.dx - b.dx, a.dz - b.dz, turn);
+        }
+        let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
+            &g,
+            a.radius + b.radius - g.distance,
+            &input.contact_table[table],
+            input.rate,
+            &mut self.history[k],
+            &mut energy,
+        );
+        if ENERGY {
+            if CONTACT_DASHPOT {
+                *carry = energy.dashpot_carry(g.nx, g.nz);
+            }
+            add_to_block(block, &energy, self.sums, k, self.i.len());
+        }
+        let r = g.resultants(normal, shear, a.radius, b.radius);
+        write_halves(&mut self.out[2 * k..2 * k + 2], r);
+    }
+
+    /// Candidates `k..k + 4` in lanes (`contact_lanes.rs`): writes them and returns true, or
+    /// writes nothing and returns false.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn four<
+        const FRICTION: bool,
+        const CONTACT_DASHPOT: bool,
+        const ROT: bool,
+        const ENERGY: bool,
+    >(
+        &mut self,
+        avx: Avx,
+        input: &PairInputs,
+        k: usize,
+        close: bool,
+        block: &mut PairSums,
+    ) -> bool {
+        let r = k..k + 4;
+        let Some(four) = four_contacts::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(
+            avx,
+            input,
+            &self.i[r.clone()],
+            &self.j[r.clone()],
+            &self.history[r.clone()],
+            &self.carry[r],
+            close,
+        ) else {
+            return false;
+        };
+        let n = self.i.len();
+        for l in 0..4 {
+            self.history[k + l] = four.history[l];
+            if ENERGY {
+                if close {
+                    block.dashpot_after_last += four.dashpot_after_last[l];
+                }
+                if CONTACT_DASHPOT {
+                    self.carry[k + l] = four.carry[l];
+                }
+                add_to_block(block, &four.energy[l], self.sums, k + l, n);
+            }
+            write_halves(
+                &mut self.out[2 * (k + l)..2 * (k + l) + 2],
+                four.resultants[l],
+            );
+        }
+        true
+    }
 }

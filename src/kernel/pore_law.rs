@@ -148,6 +148,18 @@ pub fn shear_strain(
     }
 }
 
+/// The coefficients of atan(u)/u as a series in u^2 ([`bond_turn`]).
+pub const SERIES: [f64; 8] = [
+    1.0,
+    -1.0 / 3.0,
+    1.0 / 5.0,
+    -1.0 / 7.0,
+    1.0 / 9.0,
+    -1.0 / 11.0,
+    1.0 / 13.0,
+    -1.0 / 15.0,
+];
+
 /// atan2(cross, dot), the turn of a bond, to within about two ulps of the library's and cheap
 /// for the turns of intact pore springs up to an eighth of a circle (prepared section-6 models
 /// turn bonds by 0.25-0.33 rad). With t = cross/dot: up to |t| = 1/16, atan(t) =
@@ -157,16 +169,7 @@ pub fn shear_strain(
 /// library's atan2.
 #[inline(always)]
 pub fn bond_turn(cross: f64, dot: f64) -> f64 {
-    const C: [f64; 8] = [
-        1.0,
-        -1.0 / 3.0,
-        1.0 / 5.0,
-        -1.0 / 7.0,
-        1.0 / 9.0,
-        -1.0 / 11.0,
-        1.0 / 13.0,
-        -1.0 / 15.0,
-    ];
+    const C: [f64; 8] = SERIES;
     /// atan(k/8), k = 0..8, correctly rounded.
     const EIGHTHS: [f64; 9] = [
         0.0,

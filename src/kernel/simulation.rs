@@ -5,6 +5,7 @@
 //! only reductions across threads are a maximum and an integer count, which do not depend on
 //! order. A step therefore gives the same bits on any number of threads.
 
+use super::bond_pass::bond_pass;
 use super::effects::Effects;
 use super::element_pass::{ElementInputs, element_pass};
 use super::elements::ElementSet;
@@ -15,7 +16,8 @@ use super::isa::Isa;
 use super::material::{ContactConstants, Material};
 use super::neighbours::{ContactList, Neighbours};
 use super::packing::{BondRest, Kinematics, pack_bonds, pack_kinematics};
-use super::pair_pass::{Carried, PairInputs, bond_pass, contact_pass, dispatch};
+use super::packing::{Carried, PairInputs};
+use super::pair_pass::{contact_pass, dispatch};
 use super::pore_law::BreakCause;
 use super::pore_law::PoreConstants;
 use super::pore_springs::{BreakEvent, PoreSpringSet};
@@ -98,6 +100,10 @@ pub struct StepReport {
     pub breaks: u32,
     /// Whether the neighbour list was rebuilt at its start.
     pub rebuilt: bool,
+    /// Pairs (pore-spring pairs and contact candidates) computed four at a time in AVX2 lanes
+    /// (`bond_lanes.rs`, `contact_lanes.rs`); the rest went through the scalar laws. The same
+    /// results either way.
+    pub pairs_in_lanes: u32,
 }
 
 /// An EDEM model being integrated.
@@ -476,12 +482,13 @@ impl Simulation {
             isa: self.isa,
         };
         let pores = &mut self.pore_springs;
-        report.breaks = dispatch!(bond_pass [];
+        (report.breaks, report.pairs_in_lanes) = dispatch!(bond_pass [];
             [fx.friction, fx.contact_dashpots, fx.pore_springs, fx.pore_dashpots, fx.rotation,
                 ledger];
             (&input, &self.bond_rest, pores, bond_out, &mut self.bond_carry, bond_sums));
         let contacts = &mut self.neighbours.contacts;
-        dispatch!(contact_pass []; [fx.friction, fx.contact_dashpots, fx.rotation, ledger];
+        report.pairs_in_lanes += dispatch!(contact_pass [];
+            [fx.friction, fx.contact_dashpots, fx.rotation, ledger];
             (&input, contacts, contact_out, &mut self.contact_carry, contact_sums));
         self.carried = Carried {
             bond_dashpots: ledger && (fx.contact_dashpots || fx.pore_dashpots),

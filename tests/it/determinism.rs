@@ -79,17 +79,36 @@ fn bonded_1500_element_model_is_bit_identical_on_1_2_and_4_threads() {
 /// A lattice of 40 x 300 (12,000 elements, about 24,000 pore springs): on 1 thread its passes
 /// run as one task, on 2 and 3 as several, each summing whole blocks of the ledger.
 fn ledger_run_on(threads: usize) -> Simulation {
-    ledger_run_with(threads, Isa::best(), Integrator::Verlet)
+    ledger_run_with(threads, Isa::best(), Integrator::Verlet, false).0
 }
 
-fn ledger_run_with(threads: usize, isa: Isa, integrator: Integrator) -> Simulation {
+/// The run and the pair-steps it computed in lanes; `barriers`: every third pore spring has a
+/// strength of its own.
+fn ledger_run_with(
+    threads: usize,
+    isa: Isa,
+    integrator: Integrator,
+    barriers: bool,
+) -> (Simulation, u64) {
     on_threads(threads, || {
         let mut m = Material::paper_table_6_1();
         m.pore_normal_damping = 1.0e5;
         m.pore_shear_damping = 1.0e5;
         m.critical_strain = 1.0005;
         m.cohesion = 1.0e6;
-        let (e, pores) = sheared_lattice_sized(40, 300, m, 4.0);
+        let (e, mut pores) = sheared_lattice_sized(40, 300, m, 4.0);
+        if barriers {
+            // more cohesive, less frictional, far weaker in tension: both criteria crack springs (the
+            // lattice's own cracks are all in shear)
+            let scale = StrengthScale {
+                cohesion: 1.5,
+                friction: 0.2,
+                strain: 0.002,
+            };
+            for k in (0..pores.len()).step_by(3) {
+                pores.set_strength(k, scale);
+            }
+        }
         let mut c = SceneConfig::new(5e-5, 0.25);
         c.effects = Effects::ALL;
         c.global_damping = 0.5;
@@ -97,8 +116,8 @@ fn ledger_run_with(threads: usize, isa: Isa, integrator: Integrator) -> Simulati
         c.integrator = integrator;
         let mut sim = Simulation::new(e, pores, vec![m], c).unwrap();
         sim.set_isa(isa);
-        sim.run(700);
-        sim
+        let in_lanes = (0..700).map(|_| sim.step().pairs_in_lanes as u64).sum();
+        (sim, in_lanes)
     })
 }
 
@@ -124,16 +143,83 @@ fn the_passes_compiled_for_avx2_give_the_bits_of_the_baseline() {
         Isa::Avx2.available(),
         "this test needs a processor with AVX2 (the development and CI machines have it)"
     );
-    for integrator in [Integrator::Verlet, Integrator::Paper] {
-        let base = ledger_run_with(2, Isa::Baseline, integrator);
-        let wide = ledger_run_with(2, Isa::Avx2, integrator);
+    // the second run's pore springs have strengths of their own (as barriers do)
+    for (integrator, barriers) in [(Integrator::Verlet, false), (Integrator::Paper, true)] {
+        let (base, none) = ledger_run_with(2, Isa::Baseline, integrator, barriers);
+        let (wide, in_lanes) = ledger_run_with(2, Isa::Avx2, integrator, barriers);
         assert_eq!((base.isa(), wide.isa()), (Isa::Baseline, Isa::Avx2));
+        // the baseline is the scalar laws alone; with AVX2 most pairs go four at a time
+        // (`bond_lanes.rs`), the cracking ones and their groups through the scalar laws
+        let pair_steps = 700 * base.pore_springs.len() as u64;
+        assert_eq!(none, 0);
+        assert!(
+            in_lanes > pair_steps / 2,
+            "{in_lanes} of {pair_steps} in lanes"
+        );
         assert!(base.pore_springs.intact_count() < base.pore_springs.len());
+        let causes = |c| {
+            base.pore_springs
+                .cause
+                .iter()
+                .filter(|k| **k == Some(c))
+                .count()
+        };
+        assert!(causes(BreakCause::Shear) > 0 && (causes(BreakCause::Tension) > 0) == barriers);
         same_elements(&base.elements, &wide.elements, &format!("({integrator:?})"));
         assert_eq!(base.pore_springs, wide.pore_springs, "{integrator:?}");
         assert_eq!(bits(&base.force.concat()), bits(&wide.force.concat()));
         let (l, m) = (*base.energy().unwrap(), *wide.energy().unwrap());
         assert!(l.flows.dashpot > 0.0 && l.flows.released > 0.0, "{l:?}");
+        assert_eq!(format!("{l:?}"), format!("{m:?}"), "{integrator:?}");
+    }
+}
+
+/// 6,000 overlapping discs of two divisions (the left and the right half of the box) falling
+/// under gravity, no pore springs: contacts open, close, stick and slide, with dashpots,
+/// rotation and the ledger; the contact pass takes most groups of four in lanes, and those
+/// with a pair across the divisions' border through the scalar law.
+fn granular_run(isa: Isa, integrator: Integrator) -> (Simulation, u64) {
+    on_threads(2, || {
+        let mut soft = material(1000.0, 1e8, 0.0);
+        soft.element_normal_damping = 2e5;
+        soft.element_shear_damping = 1e5;
+        let hard = Material {
+            element_normal_stiffness: 3e8,
+            friction: 0.3,
+            ..soft
+        };
+        let mut e = random_discs(6_000, 140.0, 9, Motion::Free, &soft);
+        for k in 0..e.len() {
+            e.division[k] = u32::from(e.x[k] > 70.0); // the right half is the hard one
+        }
+        let mut c = SceneConfig::new(2e-5, 0.1);
+        c.effects = Effects::ALL;
+        c.energy_ledger = true;
+        c.integrator = integrator;
+        c.allow_unstable_dt = true; // overlaps of a random placement exceed the bound's view
+        let pores = PoreSpringSet::default();
+        let mut sim = Simulation::new(e, pores, vec![soft, hard], c).unwrap();
+        sim.set_isa(isa);
+        let in_lanes = (0..300).map(|_| sim.step().pairs_in_lanes as u64).sum();
+        (sim, in_lanes)
+    })
+}
+
+#[test]
+fn the_contact_lanes_give_the_bits_of_the_scalar_law() {
+    for integrator in [Integrator::Verlet, Integrator::Paper] {
+        let (base, none) = granular_run(Isa::Baseline, integrator);
+        let (wide, in_lanes) = granular_run(Isa::Avx2, integrator);
+        let candidate_steps = 300 * base.neighbours.contacts.len() as u64;
+        assert_eq!(none, 0);
+        assert!(
+            in_lanes > candidate_steps / 2 && in_lanes < candidate_steps,
+            "{in_lanes} of about {candidate_steps} in lanes"
+        );
+        same_elements(&base.elements, &wide.elements, &format!("({integrator:?})"));
+        assert_eq!(base.neighbours.contacts, wide.neighbours.contacts);
+        let (l, m) = (*base.energy().unwrap(), *wide.energy().unwrap());
+        assert!(l.flows.dashpot > 0.0 && l.flows.friction > 0.0, "{l:?}");
         assert_eq!(format!("{l:?}"), format!("{m:?}"), "{integrator:?}");
     }
 }

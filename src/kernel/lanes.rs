@@ -1,0 +1,204 @@
+//! Four f64 lanes computed side by side in one AVX register, for the passes' inner loops:
+//! [`F4`] holds one value of four pairs, [`M4`] one yes/no of each.
+//!
+//! Every operation is the IEEE operation of each lane on its own (`+`, `-`, `*`, `/`, `sqrt`,
+//! the ordered comparisons), so a lane's result has the bits the same expression gives on one
+//! f64. No operation fuses or reorders: code written on lanes gives each lane the bits the
+//! scalar code gives, provided it writes the same expressions in the same order (a branch of
+//! the scalar code becomes [`M4::select`] of both sides).
+//!
+//! Soundness: the instructions need AVX. A lane value can only be made through an [`Avx`],
+//! and an [`Avx`] only where the processor has AVX2 ([`Avx::detect`]), so no operation on
+//! lanes runs on a processor without it. The operations are `#[inline(always)]`: inside a loop
+//! compiled for AVX2 (`isa.rs`) each is one instruction.
+
+use std::arch::x86_64::*;
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// Proof that this processor runs AVX2: what makes lane values.
+#[derive(Clone, Copy, Debug)]
+pub struct Avx(());
+
+impl Avx {
+    /// `Some` where the processor has AVX2.
+    #[inline(always)]
+    pub fn detect() -> Option<Avx> {
+        std::arch::is_x86_feature_detected!("avx2").then_some(Avx(()))
+    }
+
+    /// Every lane `v`.
+    #[inline(always)]
+    pub fn splat(self, v: f64) -> F4 {
+        // SAFETY (here and below): `self` exists only where the processor has AVX2.
+        F4(unsafe { _mm256_set1_pd(v) })
+    }
+
+    /// Lane l is `f(l)`.
+    #[inline(always)]
+    pub fn lanes(self, mut f: impl FnMut(usize) -> f64) -> F4 {
+        let (a, b, c, d) = (f(0), f(1), f(2), f(3));
+        F4(unsafe { _mm256_set_pd(d, c, b, a) })
+    }
+
+    /// Every lane `v`.
+    #[inline(always)]
+    pub fn mask(self, v: bool) -> M4 {
+        let bits = if v { -1i64 } else { 0 };
+        M4(unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(bits)) })
+    }
+}
+
+/// Four f64 lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct F4(__m256d);
+
+/// Four yes/no lanes (all bits set or none).
+#[derive(Clone, Copy, Debug)]
+pub struct M4(__m256d);
+
+macro_rules! compare {
+    ($(#[$doc:meta])* $name:ident, $predicate:ident) => {
+        $(#[$doc])*
+        #[inline(always)]
+        pub fn $name(self, o: F4) -> M4 {
+            M4(unsafe { _mm256_cmp_pd::<$predicate>(self.0, o.0) })
+        }
+    };
+}
+
+impl F4 {
+    /// The four lanes.
+    #[inline(always)]
+    pub fn to_array(self) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
+        out
+    }
+
+    /// The square root of each lane.
+    #[inline(always)]
+    pub fn sqrt(self) -> F4 {
+        F4(unsafe { _mm256_sqrt_pd(self.0) })
+    }
+
+    /// |lane|.
+    #[inline(always)]
+    pub fn abs(self) -> F4 {
+        F4(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0) })
+    }
+
+    /// |lane| with the sign of `sign`'s lane (`f64::copysign`).
+    #[inline(always)]
+    pub fn copysign(self, sign: F4) -> F4 {
+        unsafe {
+            let s = _mm256_set1_pd(-0.0);
+            F4(_mm256_or_pd(
+                _mm256_andnot_pd(s, self.0),
+                _mm256_and_pd(s, sign.0),
+            ))
+        }
+    }
+
+    compare!(
+        /// lane < o (false where either is NaN).
+        lt, _CMP_LT_OQ
+    );
+    compare!(
+        /// lane <= o (false where either is NaN).
+        le, _CMP_LE_OQ
+    );
+    compare!(
+        /// lane > o (false where either is NaN).
+        gt, _CMP_GT_OQ
+    );
+    compare!(
+        /// lane >= o (false where either is NaN).
+        ge, _CMP_GE_OQ
+    );
+    compare!(
+        /// lane != o (true where either is NaN).
+        ne, _CMP_NEQ_UQ
+    );
+}
+
+impl M4 {
+    /// Lane by lane, `yes` where this is true and `no` where it is false.
+    #[inline(always)]
+    pub fn select(self, yes: F4, no: F4) -> F4 {
+        F4(unsafe { _mm256_blendv_pd(no.0, yes.0, self.0) })
+    }
+
+    /// Whether every lane is true.
+    #[inline(always)]
+    pub fn all(self) -> bool {
+        unsafe { _mm256_movemask_pd(self.0) == 0b1111 }
+    }
+}
+
+macro_rules! lane_op {
+    ($type:ident, $trait:ident, $method:ident, $intrinsic:ident) => {
+        impl $trait for $type {
+            type Output = $type;
+            #[inline(always)]
+            fn $method(self, o: $type) -> $type {
+                $type(unsafe { $intrinsic(self.0, o.0) })
+            }
+        }
+    };
+}
+lane_op!(F4, Add, add, _mm256_add_pd);
+lane_op!(F4, Sub, sub, _mm256_sub_pd);
+lane_op!(F4, Mul, mul, _mm256_mul_pd);
+lane_op!(F4, Div, div, _mm256_div_pd);
+lane_op!(M4, BitAnd, bitand, _mm256_and_pd);
+lane_op!(M4, BitOr, bitor, _mm256_or_pd);
+
+impl Neg for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn neg(self) -> F4 {
+        F4(unsafe { _mm256_xor_pd(_mm256_set1_pd(-0.0), self.0) })
+    }
+}
+
+impl Not for M4 {
+    type Output = M4;
+    #[inline(always)]
+    fn not(self) -> M4 {
+        M4(unsafe { _mm256_xor_pd(_mm256_castsi256_pd(_mm256_set1_epi64x(-1)), self.0) })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_lane_is_the_scalar_operation_and_select_picks_by_lane() {
+        let Some(avx) = Avx::detect() else {
+            return; // nothing to check on a processor without AVX2
+        };
+        let (x, y) = ([1.0, -2.5, 3.0e-300, f64::NAN], [3.0, 0.1, 7.0, 1.0]);
+        let (a, b) = (avx.lanes(|l| x[l]), avx.lanes(|l| y[l]));
+        let q = (a / b + a * b - b).sqrt().to_array();
+        for l in 0..4 {
+            let s = (x[l] / y[l] + x[l] * y[l] - y[l]).sqrt();
+            assert_eq!(q[l].to_bits(), s.to_bits(), "lane {l}");
+        }
+        let neg = (-a).abs().copysign(b).to_array();
+        for l in 0..4 {
+            let s = (-x[l]).abs().copysign(y[l]);
+            assert_eq!(neg[l].to_bits(), s.to_bits(), "lane {l}");
+        }
+        let lt = a.lt(b);
+        assert_eq!(lt.select(a, b).to_array()[..3], [1.0, -2.5, 3.0e-300]);
+        assert_eq!(lt.select(a, b).to_array()[3], 1.0, "NaN compares false");
+        assert!(a.ne(b).select(a, b).to_array()[3].is_nan(), "NaN differs");
+        assert!(
+            !lt.all()
+                && (lt | !lt).all()
+                && (lt & avx.mask(true)).select(a, b).to_array()[0] == 1.0
+        );
+        assert!(!avx.mask(false).all());
+    }
+}
