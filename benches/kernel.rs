@@ -183,3 +183,41 @@ fn isa(bencher: Bencher, variant: &str) {
             sim
         });
 }
+
+/// What a neighbour rebuild costs (`neighbours.rs`, `cell_grid.rs`): the pipeline's rupture
+/// stages rebuild about every 15 steps (the fault's elements slip faster than a skin of a tenth
+/// of a radius allows), so a rebuild is a large share of their time, unlike cases P and S,
+/// whose elements barely move. One thread; the counter is elements, so the figure is ns per
+/// element of one rebuild. `P` and `S` are the lattices of the cases; `packing` is case P's
+/// lattice with radii 1.5-2.5 m and centres jittered by up to 0.5 m (cells of mixed occupancy).
+#[divan::bench(args = ["P", "S", "packing"], sample_count = 5, sample_size = 20)]
+fn rebuild(bencher: Bencher, variant: &str) {
+    let (rows, columns) = if variant == "S" { (250, 400) } else { (5, 300) };
+    let mut sim = scene(rows, columns, Effects::default());
+    if variant == "packing" {
+        let mut s = 7u64;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 0..sim.elements.len() {
+            sim.elements.radius[k] = 1.5 + next();
+            sim.elements.x[k] += next() - 0.5;
+            sim.elements.z[k] += next() - 0.5;
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    bencher
+        .counter(ItemsCount::new(sim.elements.len() as u64))
+        .bench_local(|| {
+            pool.install(|| {
+                sim.neighbours
+                    .rebuild(black_box(&sim.elements), &sim.pore_springs)
+            })
+        });
+}

@@ -1,6 +1,7 @@
 //! Neighbour lists: the contact list with a Verlet skin, found with the cell grid
-//! (`cell_grid.rs`), and the gather list the element pass walks. A rebuild is O(N log N);
-//! between rebuilds a step is O(N). The list holds every pair closer than
+//! (`cell_grid.rs`), and the gather list the element pass walks. A rebuild is O(N) on the
+//! dense grid (O(N log N) on the sorted cells that replace it for a sprawling model); between
+//! rebuilds a step is O(N). The list holds every pair closer than
 //! ri + rj + skin and is rebuilt when an element has moved more than half the skin since the
 //! last build, so no contact can form unseen (contacts between elements that were never
 //! neighbours form on their own).
