@@ -3,7 +3,7 @@
 //! sliding), written as the scalar laws (`contact_law::element_contact`,
 //! `pore_law::shear_strain`, `pore_law::pore_spring`) write it, expression by expression, so
 //! that each lane gets the scalar code's bits. A group in which any pair would do something
-//! else (crack, turn past the series' reach, sit on another pair's centre, ...) gets
+//! else (crack, sit on another pair's centre, ...) gets
 //! `None` and the caller runs the scalar code on it; nothing is written here.
 //!
 //! `tests/determinism.rs` compares a cracking model run with these lanes against the scalar
@@ -14,7 +14,7 @@ use super::energy::{BondCarry, PairEnergy};
 use super::lanes::{Avx, F4, M4};
 use super::material::PoreShear;
 use super::packing::{BondRest, PairInputs};
-use super::pore_law::{PoreConstants, PoreState, SERIES};
+use super::pore_law::{PoreConstants, PoreState, SERIES, bond_turn};
 use super::strength::StrengthScale;
 
 /// What four pairs' step computed, [l] for pair l: to be written by the caller.
@@ -98,8 +98,16 @@ pub fn four_bonds<
     let (rest_dx, rest_dz) = (rest(|b| b.dx), rest(|b| b.dz));
     let cross = rest_dx * g.nz - rest_dz * g.nx;
     let dot = rest_dx * g.nx + rest_dz * g.nz;
-    ok = ok & dot.gt(zero) & cross.abs().le(avx.splat(0.0625) * dot);
-    let theta = series(avx, cross / dot);
+    // Within the series' reach in every lane, the series in lanes; otherwise (a bond turned past
+    // 1/16 rad, as under a large shear) each lane's turn from the scalar `bond_turn`, which is
+    // the series where it reaches: the same bits either way.
+    let within = dot.gt(zero) & cross.abs().le(avx.splat(0.0625) * dot);
+    let theta = if within.all() {
+        series(avx, cross / dot)
+    } else {
+        let (cross, dot) = (cross.to_array(), dot.to_array());
+        avx.lanes(|l| bond_turn(cross[l], dot[l]))
+    };
     let lever = length / radii;
     let s = -length * theta + lever * rotation;
     let on_centres = length * g.inverse_distance;

@@ -223,3 +223,52 @@ fn the_contact_lanes_give_the_bits_of_the_scalar_law() {
         assert_eq!(format!("{l:?}"), format!("{m:?}"), "{integrator:?}");
     }
 }
+
+/// A small bonded lattice sheared far (its top row at 150 m/s sideways over 25 m of height, the
+/// springs too strong to crack): the bonds turn well past the bond turn's series (1/16 rad), so
+/// the lanes take their turns from the scalar `bond_turn` and keep the rest of the group.
+fn far_sheared_run(isa: Isa) -> (ElementSet, Simulation, u64) {
+    on_threads(1, || {
+        let mut m = Material::paper_table_6_1();
+        m.critical_strain = 10.0;
+        m.cohesion = 1.0e15;
+        let (e, pores) = sheared_lattice_sized(6, 40, m, 150.0);
+        let mut c = SceneConfig::new(5e-5, 0.25);
+        c.effects = Effects::ALL;
+        c.energy_ledger = true;
+        let mut sim = Simulation::new(e.clone(), pores, vec![m], c).unwrap();
+        sim.set_isa(isa);
+        let in_lanes = (0..2_000).map(|_| sim.step().pairs_in_lanes as u64).sum();
+        (e, sim, in_lanes)
+    })
+}
+
+#[test]
+fn bonds_turned_past_the_series_stay_in_lanes_with_the_bits_of_the_scalar_law() {
+    let (start, base, none) = far_sheared_run(Isa::Baseline);
+    let (_, wide, in_lanes) = far_sheared_run(Isa::Avx2);
+    let p = &base.pore_springs;
+    let turn = |k: usize| {
+        let (i, j) = (p.i[k] as usize, p.j[k] as usize);
+        let angle = |e: &ElementSet| (e.z[j] - e.z[i]).atan2(e.x[j] - e.x[i]);
+        (angle(&base.elements) - angle(&start)).abs()
+    };
+    let turned = (0..p.len()).filter(|&k| turn(k) > 0.1).count();
+    assert!(
+        turned > p.len() / 4,
+        "{turned} of {} bonds turned past 0.1 rad",
+        p.len()
+    );
+    assert_eq!(p.intact_count(), p.len(), "nothing cracks");
+    let pair_steps = 2_000 * p.len() as u64;
+    assert_eq!(none, 0);
+    assert!(
+        in_lanes > pair_steps / 2,
+        "{in_lanes} of {pair_steps} in lanes"
+    );
+    same_elements(&base.elements, &wide.elements, "far sheared");
+    assert_eq!(base.pore_springs, wide.pore_springs);
+    assert_eq!(bits(&base.force.concat()), bits(&wide.force.concat()));
+    let (l, m) = (*base.energy().unwrap(), *wide.energy().unwrap());
+    assert_eq!(format!("{l:?}"), format!("{m:?}"));
+}
