@@ -69,8 +69,8 @@ pub fn four_bonds<
     let zero = avx.splat(0.0);
     let a = Side::gather(avx, kin, std::array::from_fn(|l| bonds[l].i));
     let b = Side::gather(avx, kin, std::array::from_fn(|l| bonds[l].j));
-    let rest = |f: fn(&BondRest) -> f64| avx.lanes(|l| f(&bonds[l]));
-    let length = rest(|b| b.length);
+    let [length, rest_dx, rest_dz, rest_rotation] =
+        avx.bond_rest(std::array::from_fn(|l| &bonds[l]));
     let (g, mut ok) = geometry::<ROT>(avx, &a, &b);
     let radii = a.radius + b.radius;
     ok = ok & radii.gt(zero);
@@ -91,11 +91,10 @@ pub fn four_bonds<
         );
     // pore_law::shear_strain, conservative
     let rotation = if ROT {
-        a.r_phi + b.r_phi - rest(|b| b.rotation)
+        a.r_phi + b.r_phi - rest_rotation
     } else {
         zero
     };
-    let (rest_dx, rest_dz) = (rest(|b| b.dx), rest(|b| b.dz));
     let cross = rest_dx * g.nz - rest_dz * g.nx;
     let dot = rest_dx * g.nx + rest_dz * g.nz;
     // Within the series' reach in every lane, the series in lanes; otherwise (a bond turned past

@@ -113,15 +113,15 @@ pub(super) struct Side {
 impl Side {
     #[inline(always)]
     pub(super) fn gather(avx: Avx, kin: &[Kinematics], index: [u32; 4]) -> Side {
-        let k = index.map(|i| &kin[i as usize]);
+        let [x, z, dx, dz, r_dphi, radius, r_phi] = avx.kinematics(index.map(|i| &kin[i as usize]));
         Side {
-            x: avx.lanes(|l| k[l].x),
-            z: avx.lanes(|l| k[l].z),
-            dx: avx.lanes(|l| k[l].dx),
-            dz: avx.lanes(|l| k[l].dz),
-            r_dphi: avx.lanes(|l| k[l].r_dphi),
-            radius: avx.lanes(|l| k[l].radius),
-            r_phi: avx.lanes(|l| k[l].r_phi),
+            x,
+            z,
+            dx,
+            dz,
+            r_dphi,
+            radius,
+            r_phi,
         }
     }
 }

@@ -35,25 +35,40 @@ impl Integrator {
     #[inline(always)]
     pub fn advance<const DAMPED: bool>(&self, v: f64, a: f64, eta: f64, dt: f64) -> (f64, f64) {
         match self {
-            Integrator::Paper if !DAMPED => {
-                let v_new = v + a * dt;
-                (v_new, 0.5 * (v + v_new) * dt)
-            }
-            Integrator::Verlet if !DAMPED => {
-                let v_new = v + a * dt;
-                (v_new, v_new * dt)
-            }
-            Integrator::Paper => {
-                // (2.3.3) with the damping force -eta*m*v(t-dt), then (2.3.4).
-                let v_new = v + (a - eta * v) * dt;
-                (v_new, 0.5 * (v + v_new) * dt)
-            }
-            Integrator::Verlet => {
-                // Central difference with the damping term centred in time: stable for any eta.
-                let h = 0.5 * eta * dt;
-                let v_new = ((1.0 - h) * v + a * dt) / (1.0 + h);
-                (v_new, v_new * dt)
-            }
+            Integrator::Paper => advance::<true, DAMPED>(v, a, eta, dt),
+            Integrator::Verlet => advance::<false, DAMPED>(v, a, eta, dt),
+        }
+    }
+}
+
+/// [`Integrator::advance`] with the scheme fixed at compile time (`PAPER` true: the paper's,
+/// false: leapfrog), so that a pass's inner loop reads no scheme from memory.
+#[inline(always)]
+pub fn advance<const PAPER: bool, const DAMPED: bool>(
+    v: f64,
+    a: f64,
+    eta: f64,
+    dt: f64,
+) -> (f64, f64) {
+    match (PAPER, DAMPED) {
+        (true, false) => {
+            let v_new = v + a * dt;
+            (v_new, 0.5 * (v + v_new) * dt)
+        }
+        (false, false) => {
+            let v_new = v + a * dt;
+            (v_new, v_new * dt)
+        }
+        (true, true) => {
+            // (2.3.3) with the damping force -eta*m*v(t-dt), then (2.3.4).
+            let v_new = v + (a - eta * v) * dt;
+            (v_new, 0.5 * (v + v_new) * dt)
+        }
+        (false, true) => {
+            // Central difference with the damping term centred in time: stable for any eta.
+            let h = 0.5 * eta * dt;
+            let v_new = ((1.0 - h) * v + a * dt) / (1.0 + h);
+            (v_new, v_new * dt)
         }
     }
 }

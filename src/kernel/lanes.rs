@@ -13,6 +13,8 @@
 //! compiled for AVX2 (`isa.rs`) each is one instruction.
 
 use std::arch::x86_64::*;
+
+use super::packing::{BondRest, Kinematics};
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 /// Proof that this processor runs AVX2: what makes lane values.
@@ -40,6 +42,37 @@ impl Avx {
         F4(unsafe { _mm256_set_pd(d, c, b, a) })
     }
 
+    /// The f64 fields [x, z, dx, dz, r_dphi, radius, r_phi] of four kinematics records, each
+    /// as lanes (lane l from record l): two 32-byte loads per record, of bytes 0..32 and 24..56
+    /// (whole f64 fields both, asserted below), transposed, in place of 28 scalar loads and
+    /// their inserts. The same values, so the same bits.
+    #[inline(always)]
+    pub fn kinematics(self, k: [&Kinematics; 4]) -> [F4; 7] {
+        // SAFETY: each pointer comes from a reference to a whole record, and both loads lie
+        // in its first 56 bytes, which are seven f64 fields (the asserts after this impl).
+        let (head, tail) = unsafe {
+            let at = k.map(|r| (r as *const Kinematics).cast::<f64>());
+            (
+                transpose(at.map(|p| _mm256_loadu_pd(p))),
+                transpose(at.map(|p| _mm256_loadu_pd(p.add(3)))),
+            )
+        };
+        let ([x, z, dx, dz], [_, r_dphi, radius, r_phi]) = (head, tail);
+        [x, z, dx, dz, r_dphi, radius, r_phi]
+    }
+
+    /// The f64 fields [length, dx, dz, rotation] of four pore springs' rest data, as lanes: one
+    /// 32-byte load per spring, of bytes 8..40 (whole f64 fields, asserted below), transposed.
+    #[inline(always)]
+    pub fn bond_rest(self, b: [&BondRest; 4]) -> [F4; 4] {
+        // SAFETY: each pointer comes from a reference to a whole record, and the load lies in
+        // its bytes 8..40, four f64 fields (the asserts after this impl).
+        unsafe {
+            let at = b.map(|r| (r as *const BondRest).cast::<u8>().add(8).cast::<f64>());
+            transpose(at.map(|p| _mm256_loadu_pd(p)))
+        }
+    }
+
     /// Every lane `v`.
     #[inline(always)]
     pub fn mask(self, v: bool) -> M4 {
@@ -47,6 +80,40 @@ impl Avx {
         M4(unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(bits)) })
     }
 }
+
+/// Rows [r_l0, r_l1, r_l2, r_l3] of four records to the four columns, lane l from row l.
+#[inline(always)]
+fn transpose(rows: [__m256d; 4]) -> [F4; 4] {
+    // SAFETY: only made where an `Avx` exists (its callers), so the processor has AVX.
+    unsafe {
+        let (a, b) = (
+            _mm256_unpacklo_pd(rows[0], rows[1]),
+            _mm256_unpacklo_pd(rows[2], rows[3]),
+        );
+        let (c, d) = (
+            _mm256_unpackhi_pd(rows[0], rows[1]),
+            _mm256_unpackhi_pd(rows[2], rows[3]),
+        );
+        [
+            F4(_mm256_permute2f128_pd::<0x20>(a, b)),
+            F4(_mm256_permute2f128_pd::<0x20>(c, d)),
+            F4(_mm256_permute2f128_pd::<0x31>(a, b)),
+            F4(_mm256_permute2f128_pd::<0x31>(c, d)),
+        ]
+    }
+}
+
+// The layouts `Avx::kinematics` and `Avx::bond_rest` read: f64 fields one after the other.
+const _: () = {
+    use std::mem::offset_of;
+    assert!(offset_of!(Kinematics, x) == 0 && offset_of!(Kinematics, z) == 8);
+    assert!(offset_of!(Kinematics, dx) == 16 && offset_of!(Kinematics, dz) == 24);
+    assert!(offset_of!(Kinematics, r_dphi) == 32 && offset_of!(Kinematics, radius) == 40);
+    assert!(offset_of!(Kinematics, r_phi) == 48 && size_of::<Kinematics>() >= 56);
+    assert!(offset_of!(BondRest, length) == 8 && offset_of!(BondRest, dx) == 16);
+    assert!(offset_of!(BondRest, dz) == 24 && offset_of!(BondRest, rotation) == 32);
+    assert!(size_of::<BondRest>() >= 40);
+};
 
 /// Four f64 lanes.
 #[derive(Clone, Copy, Debug)]

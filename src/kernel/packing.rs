@@ -109,7 +109,9 @@ pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa) {
 }
 
 /// The fixed data of one pore spring, packed: the pair and its rest configuration (2.4.3).
+/// In C layout: the lanes read its four f64 fields in one load (`lanes::Avx::bond_rest`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
 pub struct BondRest {
     /// First element.
     pub i: u32,
