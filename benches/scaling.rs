@@ -3,7 +3,8 @@
 //! dt = 1e-4 s, with the energy ledger as every stage runs it) from 1,500 to 1,000,000
 //! elements, each for about 3e7 element-steps (at least 20 steps), on 1 and 2 threads; the
 //! median of three runs. Prints a table with the memory of each model per element and writes
-//! `target/bench/scaling.csv` and the log-log plot `target/bench/scaling.png`.
+//! `target/bench/scaling.csv` and the plot `target/bench/scaling.png` (log elements; log cost where it
+//! spans two powers of ten, linear otherwise).
 //!
 //! Each run is a process of its own (this binary again, `--one ROWS COLUMNS THREADS STEPS LEDGER [baseline]`), so
 //! that its peak resident memory (`VmHWM`) is its model's: memory per element is that peak less
@@ -223,16 +224,18 @@ fn write(rows: &[Row]) -> Result<(), String> {
         Layer::new("2 threads", 1, Mark::Line(line(2))),
         Layer::new("2 threads", 1, Mark::Points(line(2), 4)).unlabelled(),
     ];
-    // log-log where the costs span a factor of three or more; over a narrower span a log
-    // axis would carry a single label, and a linear one reads the same shape
+    // log-log where the costs span two powers of ten or more: a log axis labels its powers of
+    // ten only, so over a narrower span it would carry one label or none (43-146 ns once did),
+    // and a linear axis reads the same shape with its values
     let (lo, hi) = rows.iter().fold((f64::MAX, 0.0f64), |(lo, hi), r| {
         (lo.min(r.ns), hi.max(r.ns))
     });
+    let decades = hi.log10().floor() - lo.log10().ceil();
     let y = "time per element-step, ns";
     let panel = Panel {
         title: "Cost per element-step, energy ledger on".into(),
         x: Axis::log("elements"),
-        y: if hi / lo >= 3.0 {
+        y: if decades >= 1.0 {
             Axis::log(y)
         } else {
             Axis::linear(y)
