@@ -53,8 +53,8 @@ impl Avx {
         let (head, tail) = unsafe {
             let at = k.map(|r| (r as *const Kinematics).cast::<f64>());
             (
-                transpose(at.map(|p| _mm256_loadu_pd(p))),
-                transpose(at.map(|p| _mm256_loadu_pd(p.add(3)))),
+                transpose(self, at.map(|p| _mm256_loadu_pd(p))),
+                transpose(self, at.map(|p| _mm256_loadu_pd(p.add(3)))),
             )
         };
         let ([x, z, dx, dz], [_, r_dphi, radius, r_phi]) = (head, tail);
@@ -69,7 +69,7 @@ impl Avx {
         // its bytes 8..40, four f64 fields (the asserts after this impl).
         unsafe {
             let at = b.map(|r| (r as *const BondRest).cast::<u8>().add(8).cast::<f64>());
-            transpose(at.map(|p| _mm256_loadu_pd(p)))
+            transpose(self, at.map(|p| _mm256_loadu_pd(p)))
         }
     }
 
@@ -83,8 +83,8 @@ impl Avx {
 
 /// Rows [r_l0, r_l1, r_l2, r_l3] of four records to the four columns, lane l from row l.
 #[inline(always)]
-fn transpose(rows: [__m256d; 4]) -> [F4; 4] {
-    // SAFETY: only made where an `Avx` exists (its callers), so the processor has AVX.
+fn transpose(_: Avx, rows: [__m256d; 4]) -> [F4; 4] {
+    // SAFETY: an `Avx` exists, so the processor has AVX.
     unsafe {
         let (a, b) = (
             _mm256_unpacklo_pd(rows[0], rows[1]),
@@ -239,6 +239,52 @@ impl Not for M4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_transposed_loads_put_each_records_fields_in_its_lane() {
+        let Some(avx) = Avx::detect() else {
+            return; // nothing to check on a processor without AVX2
+        };
+        let v = |l: usize, f: usize| (10 * l + f) as f64 + 0.5;
+        let kin: Vec<Kinematics> = (0..4)
+            .map(|l| Kinematics {
+                x: v(l, 0),
+                z: v(l, 1),
+                dx: v(l, 2),
+                dz: v(l, 3),
+                r_dphi: v(l, 4),
+                radius: v(l, 5),
+                r_phi: v(l, 6),
+                division: 7,
+            })
+            .collect();
+        let got = avx.kinematics(std::array::from_fn(|l| &kin[l]));
+        for (f, lanes) in got.iter().enumerate() {
+            assert_eq!(
+                lanes.to_array(),
+                std::array::from_fn(|l| v(l, f)),
+                "field {f}"
+            );
+        }
+        let rest: Vec<BondRest> = (0..4)
+            .map(|l| BondRest {
+                i: 1,
+                j: 2,
+                length: v(l, 0),
+                dx: v(l, 1),
+                dz: v(l, 2),
+                rotation: v(l, 3),
+            })
+            .collect();
+        let got = avx.bond_rest(std::array::from_fn(|l| &rest[l]));
+        for (f, lanes) in got.iter().enumerate() {
+            assert_eq!(
+                lanes.to_array(),
+                std::array::from_fn(|l| v(l, f)),
+                "rest field {f}"
+            );
+        }
+    }
 
     #[test]
     fn each_lane_is_the_scalar_operation_and_select_picks_by_lane() {
