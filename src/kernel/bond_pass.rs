@@ -338,14 +338,18 @@ impl BondChunk<'_> {
             return false;
         };
         let n = self.rest.len();
+        // The group's slices cut once, so that the four lanes' stores need no checks.
+        let contact_shear = &mut self.contact_shear[k..k + 4];
+        let carries = &mut self.carry[k..k + 4];
+        let out = &mut self.out[2 * k..2 * k + 8];
         for l in 0..4 {
-            self.contact_shear[k + l] = four.contact_shear[l];
+            contact_shear[l] = four.contact_shear[l];
             if ENERGY {
                 if flags.close {
                     block.dashpot_after_last += four.dashpot_after_last[l];
                 }
                 let [x, z, shear, strain, shear_strain] = four.carry[l];
-                let carry = &mut self.carry[k + l];
+                let carry = &mut carries[l];
                 if flags.dashpots {
                     carry.dashpot = DashpotCarry { x, z, shear };
                 }
@@ -353,10 +357,7 @@ impl BondChunk<'_> {
                 carry.shear_strain = shear_strain;
                 add_to_block(block, &four.energy[l], self.sums, k + l, n);
             }
-            write_halves(
-                &mut self.out[2 * (k + l)..2 * (k + l) + 2],
-                four.resultants[l],
-            );
+            write_halves(&mut out[2 * l..2 * l + 2], four.resultants[l]);
         }
         true
     }

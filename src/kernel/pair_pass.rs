@@ -243,21 +243,22 @@ impl ContactChunk<'_> {
             return false;
         };
         let n = self.i.len();
+        // The group's slices cut once, so that the four lanes' stores need no checks.
+        let history = &mut self.history[k..k + 4];
+        let carries = &mut self.carry[k..k + 4];
+        let out = &mut self.out[2 * k..2 * k + 8];
         for l in 0..4 {
-            self.history[k + l] = four.history[l];
+            history[l] = four.history[l];
             if ENERGY {
                 if close {
                     block.dashpot_after_last += four.dashpot_after_last[l];
                 }
                 if CONTACT_DASHPOT {
-                    self.carry[k + l] = four.carry[l];
+                    carries[l] = four.carry[l];
                 }
                 add_to_block(block, &four.energy[l], self.sums, k + l, n);
             }
-            write_halves(
-                &mut self.out[2 * (k + l)..2 * (k + l) + 2],
-                four.resultants[l],
-            );
+            write_halves(&mut out[2 * l..2 * l + 2], four.resultants[l]);
         }
         true
     }
