@@ -14,7 +14,7 @@ use super::energy::{BondCarry, PairEnergy};
 use super::lanes::{Avx, F4, M4};
 use super::material::PoreShear;
 use super::packing::{BondRest, PairInputs};
-use super::pore_law::{PoreConstants, PoreState, SERIES, bond_turn};
+use super::pore_law::{EIGHTHS, PoreConstants, PoreState, SERIES, bond_turn};
 use super::strength::StrengthScale;
 
 /// What four pairs' step computed, [l] for pair l: to be written by the caller.
@@ -97,16 +97,7 @@ pub fn four_bonds<
     };
     let cross = rest_dx * g.nz - rest_dz * g.nx;
     let dot = rest_dx * g.nx + rest_dz * g.nz;
-    // Within the series' reach in every lane, the series in lanes; otherwise (a bond turned past
-    // 1/16 rad, as under a large shear) each lane's turn from the scalar `bond_turn`, which is
-    // the series where it reaches: the same bits either way.
-    let within = dot.gt(zero) & cross.abs().le(avx.splat(0.0625) * dot);
-    let theta = if within.all() {
-        series(avx, cross / dot)
-    } else {
-        let (cross, dot) = (cross.to_array(), dot.to_array());
-        avx.lanes(|l| bond_turn(cross[l], dot[l]))
-    };
+    let theta = turn(avx, cross, dot);
     let lever = length / radii;
     let s = -length * theta + lever * rotation;
     let on_centres = length * g.inverse_distance;
@@ -247,6 +238,33 @@ fn intact_pore<const DASHPOT: bool, const ENERGY: bool>(
     )
 }
 
+/// `pore_law::bond_turn` in lanes, each lane with the scalar function's bits: its series where
+/// every lane is within the series' reach (|cross| <= dot/16, bonds of a model at rest); its
+/// nearest eighth and the series where every lane is within an eighth of a circle (bonds of a
+/// model sheared as section 6 prepares it, turned by 0.25-0.33 rad), the lanes within reach
+/// still by the series alone; otherwise each lane's scalar `bond_turn`.
+#[inline(always)]
+fn turn(avx: Avx, cross: F4, dot: F4) -> F4 {
+    let ahead = dot.gt(avx.splat(0.0));
+    let within = ahead & cross.abs().le(avx.splat(0.0625) * dot);
+    if within.all() {
+        return series(avx, cross / dot);
+    }
+    if !(ahead & cross.abs().le(dot)).all() {
+        let (cross, dot) = (cross.to_array(), dot.to_array());
+        return avx.lanes(|l| bond_turn(cross[l], dot[l]));
+    }
+    let t = cross / dot;
+    let a = t.abs();
+    let k = (a * avx.splat(8.0) + avx.splat(0.5)).trunc(); // the `as usize` of the scalar code
+    let c = k * avx.splat(0.125);
+    let u = (a - c) / (avx.splat(1.0) + a * c);
+    let k = k.to_array();
+    let nearest = avx.lanes(|l| EIGHTHS[(k[l] as usize).min(8)]);
+    let s = series(avx, within.select(t, u));
+    within.select(s, (nearest + s).copysign(t))
+}
+
 /// `pore_law::bond_turn`'s series in lanes.
 #[inline(always)]
 fn series(avx: Avx, u: F4) -> F4 {
@@ -256,4 +274,60 @@ fn series(avx: Avx, u: F4) -> F4 {
         q = avx.splat(coefficient) + w * q;
     }
     u * q
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each lane of `turn` against the scalar `bond_turn`, bit for bit, over groups all within
+    /// the series' reach, groups mixing such lanes with turns up to pi/4 either way (and the
+    /// eighths' rounding boundaries), and groups with a lane past pi/4 or behind.
+    #[test]
+    fn the_turn_in_lanes_has_the_scalar_turns_bits_in_every_lane() {
+        let Some(avx) = Avx::detect() else {
+            return; // nothing to check on a processor without AVX2
+        };
+        let mut angles: Vec<f64> = (0..=400).map(|k| -0.8 + 0.004 * k as f64).collect();
+        // where the nearest eighth changes, and the series' reach, a hair either side
+        for k in 1..8 {
+            let edge = ((k as f64 - 0.5) / 8.0).atan();
+            angles.extend([edge, edge * (1.0 + 1e-15), edge * (1.0 - 1e-15), -edge]);
+        }
+        angles.extend([0.0625f64.atan(), -(0.0625f64.atan()), 0.0, -0.0]);
+        angles.extend([1.0, -2.0, 3.0]); // past pi/4, behind
+        let mut lanes_taken = [0usize; 3];
+        for (g, group) in angles.windows(4).enumerate() {
+            // lengths that vary by lane, so that cross and dot are not the unit circle's
+            let (cross, dot): (Vec<f64>, Vec<f64>) = group
+                .iter()
+                .enumerate()
+                .map(|(l, &a)| {
+                    let r = 2.5 + 0.37 * ((g + l) % 5) as f64;
+                    (r * a.sin(), r * a.cos())
+                })
+                .unzip();
+            let got = turn(avx, avx.lanes(|l| cross[l]), avx.lanes(|l| dot[l])).to_array();
+            for l in 0..4 {
+                let want = bond_turn(cross[l], dot[l]);
+                assert_eq!(
+                    got[l].to_bits(),
+                    want.to_bits(),
+                    "lane {l} of {group:?}: {} against {want}",
+                    got[l]
+                );
+            }
+            let reach = |l: usize| dot[l] > 0.0 && cross[l].abs() <= 0.0625 * dot[l];
+            let eighth = |l: usize| dot[l] > 0.0 && cross[l].abs() <= dot[l];
+            lanes_taken[if (0..4).all(reach) {
+                0
+            } else if (0..4).all(eighth) {
+                1
+            } else {
+                2
+            }] += 1;
+        }
+        // every way through was taken
+        assert!(lanes_taken.iter().all(|&n| n > 0), "{lanes_taken:?}");
+    }
 }

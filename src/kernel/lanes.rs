@@ -148,6 +148,13 @@ impl F4 {
         F4(unsafe { _mm256_sqrt_pd(self.0) })
     }
 
+    /// Each lane rounded toward zero (`f64::trunc`; for a lane in [0, 2^53), the `as` cast to
+    /// an integer and back).
+    #[inline(always)]
+    pub fn trunc(self) -> F4 {
+        F4(unsafe { _mm256_round_pd::<{ _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC }>(self.0) })
+    }
+
     /// |lane|.
     #[inline(always)]
     pub fn abs(self) -> F4 {
@@ -297,6 +304,14 @@ mod tests {
         for l in 0..4 {
             let s = (x[l] / y[l] + x[l] * y[l] - y[l]).sqrt();
             assert_eq!(q[l].to_bits(), s.to_bits(), "lane {l}");
+        }
+        let cut = (a * b).trunc().to_array();
+        for l in 0..4 {
+            assert_eq!(
+                cut[l].to_bits(),
+                (x[l] * y[l]).trunc().to_bits(),
+                "lane {l}"
+            );
         }
         let neg = (-a).abs().copysign(b).to_array();
         for l in 0..4 {

@@ -160,6 +160,19 @@ pub const SERIES: [f64; 8] = [
     -1.0 / 15.0,
 ];
 
+/// atan(k/8), k = 0..8, correctly rounded: the nearest eighths of [`bond_turn`].
+pub const EIGHTHS: [f64; 9] = [
+    0.0,
+    0.124_354_994_546_761_44,
+    0.244_978_663_126_864_14,
+    0.358_770_670_270_572_25,
+    0.463_647_609_000_806_1,
+    0.558_599_315_343_562_4,
+    0.643_501_108_793_284_4,
+    0.718_829_999_621_624_5,
+    std::f64::consts::FRAC_PI_4,
+];
+
 /// atan2(cross, dot), the turn of a bond, to within about two ulps of the library's and cheap
 /// for the turns of intact pore springs up to an eighth of a circle (prepared section-6 models
 /// turn bonds by 0.25-0.33 rad). With t = cross/dot: up to |t| = 1/16, atan(t) =
@@ -170,18 +183,6 @@ pub const SERIES: [f64; 8] = [
 #[inline(always)]
 pub fn bond_turn(cross: f64, dot: f64) -> f64 {
     const C: [f64; 8] = SERIES;
-    /// atan(k/8), k = 0..8, correctly rounded.
-    const EIGHTHS: [f64; 9] = [
-        0.0,
-        0.124_354_994_546_761_44,
-        0.244_978_663_126_864_14,
-        0.358_770_670_270_572_25,
-        0.463_647_609_000_806_1,
-        0.558_599_315_343_562_4,
-        0.643_501_108_793_284_4,
-        0.718_829_999_621_624_5,
-        std::f64::consts::FRAC_PI_4,
-    ];
     let series = |u: f64| {
         let w = u * u;
         let mut q = C[7];
