@@ -6,12 +6,22 @@
 //! last build, so no contact can form unseen (contacts between elements that were never
 //! neighbours form on their own).
 //!
+//! Where elements cross half the skin in a few steps (the slipping elements of a rupture, at
+//! 300 m/s, cross half a skin of a tenth of a radius in four), a scene may let the skin grow
+//! (`SceneConfig::skin_max`): each rebuild that motion triggers sizes the next skin for
+//! [`SKIN_STEPS`] steps at the pace the fastest element moved ([`Neighbours::adapt_skin`]),
+//! and a slower model brings it back down. Only the list's length changes: a pair farther apart
+//! than its radii adds no force.
+//!
 //! Pairs joined by a pore spring are not in the contact list: the pore-spring pass evaluates
 //! their element contact together with the pore spring, from one distance computation.
 
 use super::cell_grid::candidate_pairs;
 use super::elements::ElementSet;
 use super::pore_springs::PoreSpringSet;
+
+/// The steps the fastest element should take to cross half the skin, where the skin may grow.
+pub const SKIN_STEPS: f64 = 32.0;
 
 /// Element contacts between pairs without a pore spring, with their tangential history.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -68,6 +78,8 @@ pub struct Neighbours {
     bonded: Vec<u32>,
     /// Number of builds so far.
     pub builds: u64,
+    /// The step at which the list was last built.
+    pub built_at: u64,
 }
 
 impl Neighbours {
@@ -100,6 +112,15 @@ impl Neighbours {
             bonded,
             ..Neighbours::default()
         }
+    }
+
+    /// The skin of the next build, after the fastest element moved `moved` (m) from its place
+    /// at the last build in `steps` steps: twice what it would cross in [`SKIN_STEPS`] steps at
+    /// that pace, within `floor..=cap` (m; `floor <= cap`). A function of the model's motion
+    /// alone, so the same for any thread count.
+    pub fn adapt_skin(&mut self, moved: f64, steps: u64, floor: f64, cap: f64) {
+        let pace = moved / steps.max(1) as f64;
+        self.skin = (2.0 * SKIN_STEPS * pace).max(floor).min(cap);
     }
 
     fn is_bonded(&self, i: u32, j: u32) -> bool {

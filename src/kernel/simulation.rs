@@ -40,8 +40,16 @@ pub struct SceneConfig {
     /// eta, 1/s, when `effects.global_damping` (default: 0).
     pub global_damping: f64,
     /// Verlet skin of the neighbour list, m (default: 0.1 of the smallest radius, set by
-    /// [`SceneConfig::new`] callers as they like).
+    /// [`SceneConfig::new`] callers as they like): the list's skin, and its least where it
+    /// grows (`skin_max`).
     pub skin: f64,
+    /// The largest skin the list grows to, m (default: `skin`, a fixed skin). Where the
+    /// elements cross half the skin quickly, each rebuild that motion triggers sets the skin
+    /// to what the fastest element would cross in `neighbours::SKIN_STEPS` steps at the pace it moved
+    /// since the last build, within `skin..=skin_max` (`Neighbours::adapt_skin`). The list
+    /// holds more pairs and is rebuilt less often; the forces are the same (a pair farther
+    /// apart than its radii adds nothing).
+    pub skin_max: f64,
     /// Run even if dt is above the stability bound (default: false).
     pub allow_unstable_dt: bool,
     /// Keep the energy ledger (`energy.rs`); off, the passes that run do not compute it
@@ -63,6 +71,7 @@ impl SceneConfig {
             gravity: STANDARD_GRAVITY,
             global_damping: 0.0,
             skin,
+            skin_max: skin,
             allow_unstable_dt: false,
             energy_ledger: false,
             derive_effects: true,
@@ -91,6 +100,11 @@ pub struct Snapshot {
     pub builds: u64,
     /// Whether the next step starts with a neighbour build.
     pub needs_rebuild: bool,
+    /// The skin of the neighbour list (or of the next build, when `needs_rebuild`), m; `None`:
+    /// the configuration's (a model never built).
+    pub skin: Option<f64>,
+    /// The step at which the neighbour list was last built.
+    pub built_at: u64,
 }
 
 /// What one step did.
@@ -175,6 +189,12 @@ impl Simulation {
                 )));
             }
         }
+        if !(config.skin_max.is_finite() && config.skin_max >= config.skin) {
+            return Err(KernelError::Invalid(format!(
+                "skin_max = {}: must be finite and >= skin ({})",
+                config.skin_max, config.skin
+            )));
+        }
         for (name, v) in [
             ("gravity", config.gravity),
             ("global_damping", config.global_damping),
@@ -248,6 +268,8 @@ impl Simulation {
             step: self.step,
             builds: self.neighbours.builds,
             needs_rebuild: self.needs_rebuild,
+            skin: Some(self.neighbours.skin),
+            built_at: self.neighbours.built_at,
         }
     }
 
@@ -260,6 +282,13 @@ impl Simulation {
             return Err(KernelError::Invalid(
                 "the neighbour reference has the wrong length".into(),
             ));
+        }
+        if let Some(skin) = snapshot.skin
+            && !(skin.is_finite() && skin > 0.0)
+        {
+            return Err(KernelError::Invalid(format!(
+                "the neighbour list's skin is {skin}: must be finite and > 0"
+            )));
         }
         if c.i.len() != c.j.len() || c.i.len() != c.shear_force.len() {
             return Err(KernelError::Invalid(
@@ -288,6 +317,9 @@ impl Simulation {
             &sim.pore_springs,
             snapshot.builds,
         );
+        // the skin the list was built with (or the next build's), whatever the configuration's
+        sim.neighbours.skin = snapshot.skin.unwrap_or(config.skin);
+        sim.neighbours.built_at = snapshot.built_at;
         sim.step = snapshot.step;
         sim.time = snapshot.step as f64 * config.dt;
         sim.needs_rebuild = snapshot.needs_rebuild;
@@ -447,6 +479,7 @@ impl Simulation {
         let fx = self.active;
         if self.needs_rebuild {
             self.neighbours.rebuild(&self.elements, &self.pore_springs);
+            self.neighbours.built_at = self.step;
             report.rebuilt = true;
         }
         // 2. pairs
@@ -519,7 +552,14 @@ impl Simulation {
             l.record(&self.pair_sums, &self.element_sums);
         }
         let half_skin = 0.5 * self.neighbours.skin;
-        self.needs_rebuild = moved > half_skin * half_skin || moved.is_nan();
+        let crossed = moved > half_skin * half_skin;
+        self.needs_rebuild = crossed || moved.is_nan();
+        if crossed {
+            // the steps since the build, this one included
+            let steps = self.step + 1 - self.neighbours.built_at;
+            let (floor, cap) = (self.config.skin, self.config.skin_max);
+            self.neighbours.adapt_skin(moved.sqrt(), steps, floor, cap);
+        }
         // 4. clock
         self.step += 1;
         self.time = self.step as f64 * self.config.dt;

@@ -169,8 +169,9 @@ pub fn contacts_from(batch: &RecordBatch) -> Result<ContactList, TableError> {
     })
 }
 
-/// The `clock` table: one row with the step count, the neighbour builds and whether the next
-/// step rebuilds; and the `neighbour_reference` table: each element's position at the last
+/// The `clock` table: one row with the step count, the neighbour builds, whether the next
+/// step rebuilds, the list's skin (null: the configuration's, for a model never built) and the
+/// step of its last build; and the `neighbour_reference` table: each element's position at the last
 /// build. With elements, divisions, pore_springs and contacts they make a [`Snapshot`].
 pub fn snapshot_tables(s: &Snapshot, groups: &[&str]) -> Vec<Table> {
     vec![
@@ -184,6 +185,10 @@ pub fn snapshot_tables(s: &Snapshot, groups: &[&str]) -> Vec<Table> {
             .u64s("builds", [s.builds])
             .unit("1")
             .bools("needs_rebuild", [s.needs_rebuild])
+            .opt_f64s("list_skin", [s.skin])
+            .unit("m")
+            .u64s("list_built_at", [s.built_at])
+            .unit("1")
             .build(),
         TableBuilder::new("neighbour_reference")
             .f64s("list_x", s.list_x.iter().copied())
@@ -226,6 +231,14 @@ pub fn snapshot_from(tables: &[Table]) -> Result<(Snapshot, Vec<String>), TableE
             step: one(clock.u64s("step")?, "step")?,
             builds: one(clock.u64s("builds")?, "builds")?,
             needs_rebuild,
+            skin: clock
+                .opt_f64s("list_skin")?
+                .first()
+                .copied()
+                .ok_or_else(|| {
+                    TableError::Invalid("clock: 'list_skin' must be one Float64 (or null)".into())
+                })?,
+            built_at: one(clock.u64s("list_built_at")?, "list_built_at")?,
         },
         groups,
     ))

@@ -272,3 +272,54 @@ fn bonds_turned_past_the_series_stay_in_lanes_with_the_bits_of_the_scalar_law() 
     let (l, m) = (*base.energy().unwrap(), *wide.energy().unwrap());
     assert_eq!(format!("{l:?}"), format!("{m:?}"));
 }
+
+/// Discs placed overlapping at random fly apart and collide, with friction and dashpots; the
+/// neighbour list's skin fixed at 0.1 m, or free to grow to 0.5 m (`SceneConfig::skin_max`).
+fn flying_run(skin_max: f64) -> (Simulation, Vec<f64>) {
+    on_threads(2, || {
+        let mut m = material(1000.0, 1e8, 0.0);
+        m.element_normal_damping = 2e5;
+        m.element_shear_damping = 1e5;
+        let e = random_discs(1_500, 70.0, 3, Motion::Free, &m);
+        let mut c = SceneConfig::new(2e-5, 0.1);
+        c.skin_max = skin_max;
+        c.effects = Effects::ALL;
+        c.allow_unstable_dt = true; // overlaps of a random placement exceed the bound's view
+        let mut sim = Simulation::new(e, PoreSpringSet::default(), vec![m], c).unwrap();
+        let skins = (0..1_500)
+            .map(|_| {
+                sim.step();
+                sim.neighbours.skin
+            })
+            .collect();
+        (sim, skins)
+    })
+}
+
+#[test]
+fn a_skin_grown_for_fast_elements_rebuilds_less_and_moves_the_model_the_same() {
+    let (fixed, _) = flying_run(0.1);
+    let (grown, skins) = flying_run(0.5);
+    eprintln!(
+        "builds: fixed skin {}, grown {}; skin {:.3}..{:.3} m, at the end {:.3} m",
+        fixed.neighbours.builds,
+        grown.neighbours.builds,
+        skins.iter().copied().fold(f64::INFINITY, f64::min),
+        skins.iter().copied().fold(0.0, f64::max),
+        skins[skins.len() - 1]
+    );
+    same_elements(&fixed.elements, &grown.elements, "with the grown skin");
+    assert_eq!(bits(&fixed.force.concat()), bits(&grown.force.concat()));
+    assert!(
+        3 * grown.neighbours.builds < fixed.neighbours.builds,
+        "builds: {} grown, {} fixed",
+        grown.neighbours.builds,
+        fixed.neighbours.builds
+    );
+    assert!(skins.contains(&0.5), "the skin reached its cap");
+    assert!(skins.iter().all(|&s| (0.1..=0.5).contains(&s)));
+    assert!(
+        skins[skins.len() - 1] < 0.5,
+        "and came down as the discs slowed"
+    );
+}

@@ -65,6 +65,7 @@ fn continuing_a_granular_scene_keeps_contact_history_bit_identical() {
         m.element_shear_damping = 1e5;
         let e = random_discs(2_000, 90.0, 21, Motion::Free, &m);
         let mut c = SceneConfig::new(2e-5, 0.1);
+        c.skin_max = 0.4; // the discs fly apart: the list's skin grows
         c.effects.gravity = true;
         c.allow_unstable_dt = true;
         (
@@ -83,8 +84,15 @@ fn continuing_a_granular_scene_keeps_contact_history_bit_identical() {
         snapshot.contacts.shear_force.iter().any(|&f| f != 0.0),
         "contacts carry history"
     );
+    assert!(
+        snapshot.skin.is_some_and(|s| s > 0.1),
+        "the skin had grown: {:?}",
+        snapshot.skin
+    );
     let mut continued = Simulation::resume(snapshot, config).unwrap();
     continued.run(300);
     assert_eq!(continued.elements, straight.elements);
     assert_eq!(continued.neighbours.contacts, straight.neighbours.contacts);
+    assert_eq!(continued.neighbours.skin, straight.neighbours.skin);
+    assert_eq!(continued.neighbours.builds, straight.neighbours.builds);
 }

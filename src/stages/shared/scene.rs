@@ -65,7 +65,8 @@ pub struct Scene {
 impl Scene {
     /// The model of the stage it needs: continued where it stopped if that stage ran it
     /// (its clock is there), else a new simulation of its elements and pore springs. The
-    /// neighbour skin is a tenth of the smallest radius. The guards check the model before the
+    /// neighbour skin is a tenth of the smallest radius, growing to half of it where elements
+    /// move fast (`SceneConfig::skin_max`). The guards check the model before the
     /// first step: a model that starts with deep overlaps is refused.
     pub fn load(
         input: &StageInput,
@@ -107,6 +108,8 @@ impl Scene {
                 step: 0,
                 builds: 0,
                 needs_rebuild: true,
+                skin: None,
+                built_at: 0,
             };
             for t in snapshot_tables(&empty, &[]) {
                 if !has(&tables, &t.name) {
@@ -129,6 +132,7 @@ impl Scene {
             )));
         }
         config.skin = 0.1 * smallest;
+        config.skin_max = 0.5 * smallest;
         let make = |config: SceneConfig| {
             let snapshot = snapshot.clone();
             if fresh {
