@@ -556,7 +556,7 @@ impl Simulation {
         self.needs_rebuild = crossed || moved.is_nan();
         if crossed {
             // the steps since the build, this one included
-            let steps = self.step + 1 - self.neighbours.built_at;
+            let steps = (self.step + 1).saturating_sub(self.neighbours.built_at);
             let (floor, cap) = (self.config.skin, self.config.skin_max);
             self.neighbours.adapt_skin(moved.sqrt(), steps, floor, cap);
         }
