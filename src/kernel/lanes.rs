@@ -300,24 +300,21 @@ mod tests {
         };
         let (x, y) = ([1.0, -2.5, 3.0e-300, f64::NAN], [3.0, 0.1, 7.0, 1.0]);
         let (a, b) = (avx.lanes(|l| x[l]), avx.lanes(|l| y[l]));
-        let q = (a / b + a * b - b).sqrt().to_array();
-        for l in 0..4 {
-            let s = (x[l] / y[l] + x[l] * y[l] - y[l]).sqrt();
-            assert_eq!(q[l].to_bits(), s.to_bits(), "lane {l}");
-        }
-        let cut = (a * b).trunc().to_array();
-        for l in 0..4 {
-            assert_eq!(
-                cut[l].to_bits(),
-                (x[l] * y[l]).trunc().to_bits(),
-                "lane {l}"
-            );
-        }
-        let neg = (-a).abs().copysign(b).to_array();
-        for l in 0..4 {
-            let s = (-x[l]).abs().copysign(y[l]);
-            assert_eq!(neg[l].to_bits(), s.to_bits(), "lane {l}");
-        }
+        // each lane of `lanes` has the bits of `scalar` on that lane's x and y
+        let same_bits = |what: &str, lanes: F4, scalar: fn(f64, f64) -> f64| {
+            let got = lanes.to_array();
+            for l in 0..4 {
+                let want = scalar(x[l], y[l]);
+                assert_eq!(got[l].to_bits(), want.to_bits(), "{what}, lane {l}");
+            }
+        };
+        same_bits("arithmetic", (a / b + a * b - b).sqrt(), |x, y| {
+            (x / y + x * y - y).sqrt()
+        });
+        same_bits("trunc", (a * b).trunc(), |x, y| (x * y).trunc());
+        same_bits("abs, copysign", (-a).abs().copysign(b), |x, y| {
+            (-x).abs().copysign(y)
+        });
         let lt = a.lt(b);
         assert_eq!(lt.select(a, b).to_array()[..3], [1.0, -2.5, 3.0e-300]);
         assert_eq!(lt.select(a, b).to_array()[3], 1.0, "NaN compares false");
