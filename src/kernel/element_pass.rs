@@ -4,10 +4,15 @@
 
 use rayon::prelude::*;
 
+#[cfg(target_arch = "x86_64")]
+use super::element_lanes;
+use super::element_shares::free_shares;
 use super::elements::{ElementSet, Motion};
 use super::energy::{BLOCK, ElementEnergy};
 use super::integrators::advance;
 use super::isa::Isa;
+#[cfg(target_arch = "x86_64")]
+use super::lanes::Avx;
 use super::neighbours::GatherList;
 use super::tasks::chunk_len;
 
@@ -72,6 +77,8 @@ pub fn element_pass<
         motion,
     } = elements;
     let c = chunk_len(x.len(), MIN_ELEMENTS_PER_TASK);
+    #[cfg(target_arch = "x86_64")]
+    let lanes = (input.isa == Isa::Avx2).then(Avx::detect).flatten();
     (
         (
             x.par_chunks_mut(c),
@@ -129,8 +136,12 @@ pub fn element_pass<
                                 x_ref: &input.x_ref[at.clone()],
                                 z_ref: &input.z_ref[at],
                             };
-                            let (energy, m) =
-                                advance_block::<PAPER, ROT, GRAVITY, DAMPING, ENERGY>(input, block);
+                            let (energy, m) = advance_block::<PAPER, ROT, GRAVITY, DAMPING, ENERGY>(
+                                input,
+                                block,
+                                #[cfg(target_arch = "x86_64")]
+                                lanes,
+                            );
                             moved = moved.max(m);
                             if ENERGY {
                                 sums[b] = energy;
@@ -162,26 +173,53 @@ fn gather(offsets: &[u32], entries: &[u32], slots: &[[f64; 3]], out: &mut [[f64;
 }
 
 /// One block of a task's elements: every slice has the block's length.
-struct Block<'a> {
-    x: &'a mut [f64],
-    z: &'a mut [f64],
-    phi: &'a mut [f64],
-    vx: &'a mut [f64],
-    vz: &'a mut [f64],
-    omega: &'a mut [f64],
-    sdx: &'a mut [f64],
-    sdz: &'a mut [f64],
-    sdphi: &'a mut [f64],
-    motion: &'a mut [Motion],
-    force: &'a [[f64; 3]],
-    mass: &'a [f64],
-    inertia: &'a [f64],
-    x_ref: &'a [f64],
-    z_ref: &'a [f64],
+pub(super) struct Block<'a> {
+    pub(super) x: &'a mut [f64],
+    pub(super) z: &'a mut [f64],
+    pub(super) phi: &'a mut [f64],
+    pub(super) vx: &'a mut [f64],
+    pub(super) vz: &'a mut [f64],
+    pub(super) omega: &'a mut [f64],
+    pub(super) sdx: &'a mut [f64],
+    pub(super) sdz: &'a mut [f64],
+    pub(super) sdphi: &'a mut [f64],
+    pub(super) motion: &'a mut [Motion],
+    pub(super) force: &'a [[f64; 3]],
+    pub(super) mass: &'a [f64],
+    pub(super) inertia: &'a [f64],
+    pub(super) x_ref: &'a [f64],
+    pub(super) z_ref: &'a [f64],
+}
+
+impl<'a> Block<'a> {
+    /// Every slice cut to the block's length, so that a loop's indices below it need no checks.
+    #[inline(always)]
+    fn cut(self) -> Block<'a> {
+        let n = self.x.len();
+        Block {
+            x: &mut self.x[..n],
+            z: &mut self.z[..n],
+            phi: &mut self.phi[..n],
+            vx: &mut self.vx[..n],
+            vz: &mut self.vz[..n],
+            omega: &mut self.omega[..n],
+            sdx: &mut self.sdx[..n],
+            sdz: &mut self.sdz[..n],
+            sdphi: &mut self.sdphi[..n],
+            motion: &mut self.motion[..n],
+            force: &self.force[..n],
+            mass: &self.mass[..n],
+            inertia: &self.inertia[..n],
+            x_ref: &self.x_ref[..n],
+            z_ref: &self.z_ref[..n],
+        }
+    }
 }
 
 /// Integrates a block (2.3) from its pair resultants; returns the block's share of the ledger
-/// and its largest squared displacement since the last neighbour build.
+/// and its largest squared displacement since the last neighbour build. With `lanes`, four
+/// free elements at a time (`element_lanes.rs`: the same expressions, so the same bits, and the
+/// ledger's shares added one element after another as here).
 #[inline(always)]
 fn advance_block<
     const PAPER: bool,
@@ -192,138 +230,275 @@ fn advance_block<
 >(
     input: &ElementInputs,
     b: Block,
+    #[cfg(target_arch = "x86_64")] lanes: Option<Avx>,
 ) -> (ElementEnergy, f64) {
-    let (dt, eta) = (input.dt, if DAMPING { input.global_damping } else { 0.0 });
+    let mut b = b.cut();
     let n = b.x.len();
-    // Every slice cut to one length, so that the loop's indices need no checks.
-    let (x, z, phi) = (&mut b.x[..n], &mut b.z[..n], &mut b.phi[..n]);
-    let (vx, vz, omega) = (&mut b.vx[..n], &mut b.vz[..n], &mut b.omega[..n]);
-    let (sdx, sdz, sdphi) = (&mut b.sdx[..n], &mut b.sdz[..n], &mut b.sdphi[..n]);
-    let (motion, force) = (&mut b.motion[..n], &b.force[..n]);
-    let (mass, inertia) = (&b.mass[..n], &b.inertia[..n]);
-    let (x_ref, z_ref) = (&b.x_ref[..n], &b.z_ref[..n]);
     let mut acc = ElementEnergy::default();
     let mut moved = 0.0f64;
-    for l in 0..n {
-        let [mut fx, mut fz, moment] = force[l];
-        // The ledger's view of the step before it is taken.
-        let (vx_old, vz_old, omega_old) = (vx[l], vz[l], omega[l]);
-        let (sdx_old, sdz_old, sdphi_old) = (sdx[l], sdz[l], sdphi[l]);
-        match &mut motion[l] {
-            Motion::Prescribed { vx: px, vz: pz } => {
-                if ENERGY {
-                    // The support pushes the model with -F (the reaction F is the model's force
-                    // on it), over the trapezoidal displacement.
-                    acc.before.support_work += -0.5 * (fx * sdx_old + fz * sdz_old);
-                    acc.after.support_work += -0.5 * (fx * *px + fz * *pz) * dt;
-                }
-                vx[l] = *px;
-                vz[l] = *pz;
-                omega[l] = 0.0;
-                sdx[l] = *px * dt;
-                sdz[l] = *pz * dt;
-                sdphi[l] = 0.0;
-            }
-            m @ (Motion::Free | Motion::Anchored(_)) => {
-                let mut anchor_damping = None;
-                if let Motion::Anchored(a) = m {
-                    let (ux, uz) = (x[l] - a.x, z[l] - a.z);
-                    let (cx, cz) = (a.damping * (vx[l] - a.vx), a.damping * (vz[l] - a.vz));
-                    fx -= a.stiffness * ux + cx;
-                    fz -= a.stiffness * uz + cz;
-                    if ENERGY {
-                        acc.anchor_strain += 0.5 * a.stiffness * (ux * ux + uz * uz);
-                        let w = -0.5 * a.stiffness * (ux * a.vx + uz * a.vz) * dt;
-                        acc.before.anchor_work += w;
-                        acc.after.anchor_work += w;
-                        anchor_damping = Some((cx, cz, a.vx, a.vz));
-                    }
-                    a.x += a.vx * dt;
-                    a.z += a.vz * dt;
-                }
-                let m = mass[l];
-                if GRAVITY {
-                    fz -= m * input.gravity; // (2.2.13b)
-                }
-                (vx[l], sdx[l]) = advance::<PAPER, DAMPING>(vx[l], fx / m, eta, dt);
-                (vz[l], sdz[l]) = advance::<PAPER, DAMPING>(vz[l], fz / m, eta, dt);
-                if ROT {
-                    let alpha = moment / inertia[l];
-                    (omega[l], sdphi[l]) = advance::<PAPER, DAMPING>(omega[l], alpha, eta, dt);
-                }
-                if ENERGY {
-                    let new = (vx[l], vz[l], omega[l], sdx[l], sdz[l], sdphi[l]);
-                    let old = (vx_old, vz_old, omega_old, sdx_old, sdz_old, sdphi_old);
-                    let body = (m, inertia[l], anchor_damping);
-                    book_free::<PAPER, ROT, GRAVITY, DAMPING>(&mut acc, input, body, old, new);
+    let mut l = 0;
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = lanes {
+        while l + 4 <= n {
+            if b.motion[l..l + 4].iter().all(|m| matches!(m, Motion::Free)) {
+                element_lanes::four::<PAPER, ROT, GRAVITY, DAMPING, ENERGY>(
+                    avx, input, &mut b, l, &mut acc, &mut moved,
+                );
+            } else {
+                for l in l..l + 4 {
+                    one::<PAPER, ROT, GRAVITY, DAMPING, ENERGY>(
+                        input, &mut b, l, &mut acc, &mut moved,
+                    );
                 }
             }
+            l += 4;
         }
-        // (2.3.5)
-        x[l] += sdx[l];
-        z[l] += sdz[l];
-        if ROT {
-            phi[l] += sdphi[l];
-        }
-        let (ux, uz) = (x[l] - x_ref[l], z[l] - z_ref[l]);
-        moved = moved.max(ux * ux + uz * uz);
+    }
+    for l in l..n {
+        one::<PAPER, ROT, GRAVITY, DAMPING, ENERGY>(input, &mut b, l, &mut acc, &mut moved);
     }
     (acc, moved)
 }
 
-/// An anchor dashpot's force (cx, cz), N, and its anchor's velocity (vx, vz), m/s.
-type AnchorDashpot = (f64, f64, f64, f64);
-
-/// The ledger's shares of a free or anchored element's step: gravity's work, the damping
-/// flows over half the last displacement and half the next, the kinetic energies.
-/// `body` is (m, I, the anchor dashpot's (cx, cz, anchor vx, anchor vz) if any); `old` and
-/// `new` are (vx, vz, omega, step dx, step dz, step dphi) before and after the step.
+/// Element `l`'s step (2.3): its motion, the ledger's shares into `acc`, its squared
+/// displacement since the last neighbour build into `moved`.
 #[inline(always)]
-fn book_free<const PAPER: bool, const ROT: bool, const GRAVITY: bool, const DAMPING: bool>(
-    acc: &mut ElementEnergy,
+fn one<
+    const PAPER: bool,
+    const ROT: bool,
+    const GRAVITY: bool,
+    const DAMPING: bool,
+    const ENERGY: bool,
+>(
     input: &ElementInputs,
-    (m, inertia, anchor_damping): (f64, f64, Option<AnchorDashpot>),
-    (vx_old, vz_old, omega_old, sdx_old, sdz_old, sdphi_old): (f64, f64, f64, f64, f64, f64),
-    (vx, vz, omega, sdx, sdz, sdphi): (f64, f64, f64, f64, f64, f64),
+    b: &mut Block,
+    l: usize,
+    acc: &mut ElementEnergy,
+    moved: &mut f64,
 ) {
     let (dt, eta) = (input.dt, if DAMPING { input.global_damping } else { 0.0 });
-    if GRAVITY {
-        let w = -0.5 * m * input.gravity;
-        acc.before.gravity_work += w * sdz_old;
-        acc.after.gravity_work += w * sdz;
+    let Block {
+        x,
+        z,
+        phi,
+        vx,
+        vz,
+        omega,
+        sdx,
+        sdz,
+        sdphi,
+        motion,
+        force,
+        mass,
+        inertia,
+        x_ref,
+        z_ref,
+    } = b;
+    let [mut fx, mut fz, moment] = force[l];
+    // The ledger's view of the step before it is taken.
+    let (vx_old, vz_old, omega_old) = (vx[l], vz[l], omega[l]);
+    let (sdx_old, sdz_old, sdphi_old) = (sdx[l], sdz[l], sdphi[l]);
+    match &mut motion[l] {
+        Motion::Prescribed { vx: px, vz: pz } => {
+            if ENERGY {
+                // The support pushes the model with -F (the reaction F is the model's force
+                // on it), over the trapezoidal displacement.
+                acc.before.support_work += -0.5 * (fx * sdx_old + fz * sdz_old);
+                acc.after.support_work += -0.5 * (fx * *px + fz * *pz) * dt;
+            }
+            vx[l] = *px;
+            vz[l] = *pz;
+            omega[l] = 0.0;
+            sdx[l] = *px * dt;
+            sdz[l] = *pz * dt;
+            sdphi[l] = 0.0;
+        }
+        m @ (Motion::Free | Motion::Anchored(_)) => {
+            let mut anchor_damping = None;
+            if let Motion::Anchored(a) = m {
+                let (ux, uz) = (x[l] - a.x, z[l] - a.z);
+                let (cx, cz) = (a.damping * (vx[l] - a.vx), a.damping * (vz[l] - a.vz));
+                fx -= a.stiffness * ux + cx;
+                fz -= a.stiffness * uz + cz;
+                if ENERGY {
+                    acc.anchor_strain += 0.5 * a.stiffness * (ux * ux + uz * uz);
+                    let w = -0.5 * a.stiffness * (ux * a.vx + uz * a.vz) * dt;
+                    acc.before.anchor_work += w;
+                    acc.after.anchor_work += w;
+                    anchor_damping = Some((cx, cz, a.vx, a.vz));
+                }
+                a.x += a.vx * dt;
+                a.z += a.vz * dt;
+            }
+            let m = mass[l];
+            if GRAVITY {
+                fz -= m * input.gravity; // (2.2.13b)
+            }
+            (vx[l], sdx[l]) = advance::<PAPER, DAMPING>(vx[l], fx / m, eta, dt);
+            (vz[l], sdz[l]) = advance::<PAPER, DAMPING>(vz[l], fz / m, eta, dt);
+            if ROT {
+                let alpha = moment / inertia[l];
+                (omega[l], sdphi[l]) = advance::<PAPER, DAMPING>(omega[l], alpha, eta, dt);
+            }
+            if ENERGY {
+                let new = (vx[l], vz[l], omega[l], sdx[l], sdz[l], sdphi[l]);
+                let old = (vx_old, vz_old, omega_old, sdx_old, sdz_old, sdphi_old);
+                let body = (m, inertia[l], anchor_damping);
+                free_shares::<f64, PAPER, ROT, GRAVITY, DAMPING>(input, |c| c, body, old, new)
+                    .add_to(acc);
+            }
+        }
     }
-    // A damping force F_d now, over half the last displacement and half the next.
-    let (mut dfx, mut dfz, mut dm) = (0.0, 0.0, 0.0);
-    if DAMPING {
-        // -eta*m*v_mean (leapfrog), -eta*m*v_old (paper)
-        let (dx, dz, dw) = if PAPER {
-            (vx_old, vz_old, omega_old)
+    // (2.3.5)
+    x[l] += sdx[l];
+    z[l] += sdz[l];
+    if ROT {
+        phi[l] += sdphi[l];
+    }
+    let (ux, uz) = (x[l] - x_ref[l], z[l] - z_ref[l]);
+    *moved = moved.max(ux * ux + uz * uz);
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::kernel::elements::Anchor;
+    use crate::kernel::material::Material;
+
+    /// 1,037 elements (a last block of 13, a last group of one), most free and some supports
+    /// and anchored elements among them, with random state and pair slots.
+    fn scene() -> (ElementSet, Vec<[f64; 3]>, GatherList) {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut r = move || {
+            // splitmix64, to [-1, 1)
+            seed = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = seed;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let material = Material::paper_table_6_1();
+        let mut e = ElementSet::default();
+        for k in 0..1_037 {
+            let motion = match k % 23 {
+                5 => Motion::Prescribed { vx: r(), vz: r() },
+                17 => Motion::Anchored(Anchor {
+                    x: 10.0 * r(),
+                    z: 10.0 * r(),
+                    vx: r(),
+                    vz: r(),
+                    stiffness: 1e9,
+                    damping: 1e5 * (1.0 + r()),
+                }),
+                _ => Motion::Free,
+            };
+            e.push(100.0 * r(), 50.0 * r(), 2.5 + r(), 0, &material, motion);
+        }
+        for k in 0..e.len() {
+            (e.phi[k], e.vx[k], e.vz[k], e.omega[k]) = (r(), 10.0 * r(), 10.0 * r(), r());
+            (e.step_dx[k], e.step_dz[k], e.step_dphi[k]) = (1e-3 * r(), 1e-3 * r(), 1e-4 * r());
+        }
+        let slots: Vec<[f64; 3]> = (0..3_000)
+            .map(|_| [1e8 * r(), 1e8 * r(), 1e7 * r()])
+            .collect();
+        let mut gather = GatherList {
+            offsets: vec![0],
+            entries: Vec::new(),
+        };
+        for _ in 0..e.len() {
+            for _ in 0..((r() + 1.0) * 3.5) as usize {
+                gather.entries.push(((r() + 1.0) * 1_499.9) as u32);
+            }
+            gather.offsets.push(gather.entries.len() as u32);
+        }
+        (e, slots, gather)
+    }
+
+    type Outcome = (ElementSet, Vec<[f64; 3]>, Vec<ElementEnergy>, f64);
+
+    fn pass<const PAPER: bool, const ROT: bool, const GRAVITY: bool, const DAMPING: bool>(
+        isa: Isa,
+        energy: bool,
+    ) -> Outcome {
+        let (mut e, slots, gather) = scene();
+        let x_ref: Vec<f64> = e.x.iter().map(|x| x - 0.01).collect();
+        let z_ref: Vec<f64> = e.z.iter().map(|z| z + 0.02).collect();
+        let input = ElementInputs {
+            pair_force: &slots,
+            gather: &gather,
+            x_ref: &x_ref,
+            z_ref: &z_ref,
+            dt: 1e-4,
+            gravity: 9.81,
+            global_damping: 3.0,
+            isa,
+        };
+        let mut force = vec![[0.0; 3]; e.len()];
+        let mut sums = vec![ElementEnergy::default(); e.len().div_ceil(BLOCK)];
+        let moved = if energy {
+            element_pass::<PAPER, ROT, GRAVITY, DAMPING, true>(
+                &input, &mut e, &mut force, &mut sums,
+            )
         } else {
-            (
-                0.5 * (vx_old + vx),
-                0.5 * (vz_old + vz),
-                0.5 * (omega_old + omega),
+            element_pass::<PAPER, ROT, GRAVITY, DAMPING, false>(
+                &input, &mut e, &mut force, &mut sums,
             )
         };
-        let i_rot = if ROT { inertia } else { 0.0 };
-        (dfx, dfz, dm) = (eta * m * dx, eta * m * dz, eta * i_rot * dw);
+        (e, force, sums, moved)
     }
-    if DAMPING || anchor_damping.is_some() {
-        let (cx, cz, avx, avz) = anchor_damping.unwrap_or_default();
-        let half = |ux: f64, uz: f64, uphi: f64| {
-            0.5 * (dfx * ux + dfz * uz + dm * uphi + cx * (ux - avx * dt) + cz * (uz - avz * dt))
-        };
-        acc.before.damping += half(sdx_old, sdz_old, sdphi_old);
-        acc.after.damping += half(sdx, sdz, sdphi);
-        // the anchor dashpot's force -c (v - v_a) works on the element over its displacement:
-        // over the part relative to the anchor it dissipates (above), over the anchor's own
-        // motion it is work the moving anchor puts in, half a step each side
-        let dashpot_work = -0.5 * (cx * avx + cz * avz) * dt;
-        acc.before.anchor_work += dashpot_work;
-        acc.after.anchor_work += dashpot_work;
+
+    fn same(what: &str, a: &Outcome, b: &Outcome) {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (ea, eb) = (&a.0, &b.0);
+        for (name, p, q) in [
+            ("x", &ea.x, &eb.x),
+            ("z", &ea.z, &eb.z),
+            ("phi", &ea.phi, &eb.phi),
+            ("vx", &ea.vx, &eb.vx),
+            ("vz", &ea.vz, &eb.vz),
+            ("omega", &ea.omega, &eb.omega),
+            ("step_dx", &ea.step_dx, &eb.step_dx),
+            ("step_dz", &ea.step_dz, &eb.step_dz),
+            ("step_dphi", &ea.step_dphi, &eb.step_dphi),
+        ] {
+            assert_eq!(bits(p), bits(q), "{what}: {name}");
+        }
+        assert_eq!(ea.motion, eb.motion, "{what}: anchors");
+        assert_eq!(
+            bits(&a.1.concat()),
+            bits(&b.1.concat()),
+            "{what}: resultants"
+        );
+        assert_eq!(format!("{:?}", a.2), format!("{:?}", b.2), "{what}: ledger");
+        assert_eq!(a.3.to_bits(), b.3.to_bits(), "{what}: displacement");
     }
-    acc.kinetic += 0.5 * m * (vx_old * vx + vz_old * vz);
-    if ROT {
-        acc.rotational += 0.5 * inertia * omega_old * omega;
+
+    #[test]
+    fn four_free_elements_in_lanes_have_the_bits_of_one_at_a_time_in_every_variant() {
+        if !Isa::Avx2.available() {
+            eprintln!("no AVX2 here: nothing to compare");
+            return;
+        }
+        macro_rules! each {
+            ($($p:literal $r:literal $g:literal $d:literal),*) => {$(
+                for energy in [false, true] {
+                    let what = format!("paper {} rot {} gravity {} damping {} energy {energy}",
+                        $p, $r, $g, $d);
+                    let one = pass::<$p, $r, $g, $d>(Isa::Baseline, energy);
+                    let lanes = pass::<$p, $r, $g, $d>(Isa::Avx2, energy);
+                    same(&what, &one, &lanes);
+                    // the step did something to compare: every element moved
+                    assert!(one.0.x.iter().zip(&scene().0.x).all(|(a, b)| a != b), "{what}");
+                }
+            )*};
+        }
+        each!(
+            false false false false, false false false true, false false true false,
+            false false true true, false true false false, false true false true,
+            false true true false, false true true true, true false false false,
+            true false false true, true false true false, true false true true,
+            true true false false, true true false true, true true true false,
+            true true true true
+        );
     }
 }

@@ -3,6 +3,8 @@
 //! Both schemes are dispatched once per step, never per element; each element is advanced
 //! independently, so the pass is parallel and deterministic.
 
+use std::ops::{Add, Div, Mul, Sub};
+
 /// The integrator a scene uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Integrator {
@@ -50,25 +52,42 @@ pub fn advance<const PAPER: bool, const DAMPED: bool>(
     eta: f64,
     dt: f64,
 ) -> (f64, f64) {
+    advance_in::<f64, PAPER, DAMPED>(v, a, eta, dt, |c| c)
+}
+
+/// [`advance`] on any value with IEEE arithmetic: one f64, or lanes of them
+/// (`lanes::F4`, which gets each lane the bits of [`advance`] because the expressions are these
+/// ones). `k` makes a constant of the type.
+#[inline(always)]
+pub fn advance_in<T, const PAPER: bool, const DAMPED: bool>(
+    v: T,
+    a: T,
+    eta: f64,
+    dt: f64,
+    k: impl Fn(f64) -> T,
+) -> (T, T)
+where
+    T: Copy + Add<Output = T> + Sub<Output = T> + Mul<Output = T> + Div<Output = T>,
+{
     match (PAPER, DAMPED) {
         (true, false) => {
-            let v_new = v + a * dt;
-            (v_new, 0.5 * (v + v_new) * dt)
+            let v_new = v + a * k(dt);
+            (v_new, k(0.5) * (v + v_new) * k(dt))
         }
         (false, false) => {
-            let v_new = v + a * dt;
-            (v_new, v_new * dt)
+            let v_new = v + a * k(dt);
+            (v_new, v_new * k(dt))
         }
         (true, true) => {
             // (2.3.3) with the damping force -eta*m*v(t-dt), then (2.3.4).
-            let v_new = v + (a - eta * v) * dt;
-            (v_new, 0.5 * (v + v_new) * dt)
+            let v_new = v + (a - k(eta) * v) * k(dt);
+            (v_new, k(0.5) * (v + v_new) * k(dt))
         }
         (false, true) => {
             // Central difference with the damping term centred in time: stable for any eta.
             let h = 0.5 * eta * dt;
-            let v_new = ((1.0 - h) * v + a * dt) / (1.0 + h);
-            (v_new, v_new * dt)
+            let v_new = (k(1.0 - h) * v + a * k(dt)) / k(1.0 + h);
+            (v_new, v_new * k(dt))
         }
     }
 }

@@ -73,6 +73,13 @@ impl Avx {
         }
     }
 
+    /// Lane l is `v[l]`: one 32-byte load.
+    #[inline(always)]
+    pub fn load(self, v: &[f64; 4]) -> F4 {
+        // SAFETY: the reference is to four f64, the 32 bytes the load reads.
+        F4(unsafe { _mm256_loadu_pd(v.as_ptr()) })
+    }
+
     /// Every lane `v`.
     #[inline(always)]
     pub fn mask(self, v: bool) -> M4 {
@@ -140,6 +147,13 @@ impl F4 {
         let mut out = [0.0; 4];
         unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
         out
+    }
+
+    /// Writes lane l to `out[l]`: one 32-byte store.
+    #[inline(always)]
+    pub fn store(self, out: &mut [f64; 4]) {
+        // SAFETY: the reference is to four f64, the 32 bytes the store writes.
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
     }
 
     /// The square root of each lane.

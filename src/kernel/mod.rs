@@ -10,7 +10,10 @@ pub mod cell_grid;
 pub mod contact_lanes;
 pub mod contact_law;
 pub mod effects;
+#[cfg(target_arch = "x86_64")]
+mod element_lanes;
 pub mod element_pass;
+mod element_shares;
 pub mod elements;
 pub mod energy;
 pub mod error;
