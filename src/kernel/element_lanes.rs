@@ -8,8 +8,8 @@
 //! `element_pass::tests` compares the two ways element by element, and `tests/determinism.rs`
 //! whole runs with and without lanes.
 
-use super::element_pass::{Block, ElementInputs};
-use super::element_shares::{FreeShares, free_shares};
+use super::element_block::Block;
+use super::element_shares::{FreeShares, StepConstants, free_shares};
 use super::energy::ElementEnergy;
 use super::integrators::advance_in;
 use super::lanes::{Avx, F4};
@@ -25,7 +25,7 @@ pub(super) fn four<
     const ENERGY: bool,
 >(
     avx: Avx,
-    input: &ElementInputs,
+    input: StepConstants,
     b: &mut Block,
     l: usize,
     acc: &mut ElementEnergy,

@@ -4,9 +4,10 @@
 
 use rayon::prelude::*;
 
+use super::element_block::Block;
 #[cfg(target_arch = "x86_64")]
 use super::element_lanes;
-use super::element_shares::free_shares;
+use super::element_shares::{StepConstants, free_shares};
 use super::elements::{ElementSet, Motion};
 use super::energy::{BLOCK, ElementEnergy};
 use super::integrators::advance;
@@ -15,6 +16,18 @@ use super::isa::Isa;
 use super::lanes::Avx;
 use super::neighbours::GatherList;
 use super::tasks::chunk_len;
+
+impl ElementInputs<'_> {
+    /// The constants an element's step reads (`element_shares`, `element_lanes`).
+    #[inline(always)]
+    fn constants(&self) -> StepConstants {
+        StepConstants {
+            dt: self.dt,
+            global_damping: self.global_damping,
+            gravity: self.gravity,
+        }
+    }
+}
 
 /// The least elements per rayon task (see `tasks::chunk_len`, `MIN_PAIRS_PER_TASK`: both
 /// were divided by eight together).
@@ -172,50 +185,6 @@ fn gather(offsets: &[u32], entries: &[u32], slots: &[[f64; 3]], out: &mut [[f64;
     }
 }
 
-/// One block of a task's elements: every slice has the block's length.
-pub(super) struct Block<'a> {
-    pub(super) x: &'a mut [f64],
-    pub(super) z: &'a mut [f64],
-    pub(super) phi: &'a mut [f64],
-    pub(super) vx: &'a mut [f64],
-    pub(super) vz: &'a mut [f64],
-    pub(super) omega: &'a mut [f64],
-    pub(super) sdx: &'a mut [f64],
-    pub(super) sdz: &'a mut [f64],
-    pub(super) sdphi: &'a mut [f64],
-    pub(super) motion: &'a mut [Motion],
-    pub(super) force: &'a [[f64; 3]],
-    pub(super) mass: &'a [f64],
-    pub(super) inertia: &'a [f64],
-    pub(super) x_ref: &'a [f64],
-    pub(super) z_ref: &'a [f64],
-}
-
-impl<'a> Block<'a> {
-    /// Every slice cut to the block's length, so that a loop's indices below it need no checks.
-    #[inline(always)]
-    fn cut(self) -> Block<'a> {
-        let n = self.x.len();
-        Block {
-            x: &mut self.x[..n],
-            z: &mut self.z[..n],
-            phi: &mut self.phi[..n],
-            vx: &mut self.vx[..n],
-            vz: &mut self.vz[..n],
-            omega: &mut self.omega[..n],
-            sdx: &mut self.sdx[..n],
-            sdz: &mut self.sdz[..n],
-            sdphi: &mut self.sdphi[..n],
-            motion: &mut self.motion[..n],
-            force: &self.force[..n],
-            mass: &self.mass[..n],
-            inertia: &self.inertia[..n],
-            x_ref: &self.x_ref[..n],
-            z_ref: &self.z_ref[..n],
-        }
-    }
-}
-
 /// Integrates a block (2.3) from its pair resultants; returns the block's share of the ledger
 /// and its largest squared displacement since the last neighbour build. With `lanes`, four
 /// free elements at a time (`element_lanes.rs`: the same expressions, so the same bits, and the
@@ -242,7 +211,12 @@ fn advance_block<
         while l + 4 <= n {
             if b.motion[l..l + 4].iter().all(|m| matches!(m, Motion::Free)) {
                 element_lanes::four::<PAPER, ROT, GRAVITY, DAMPING, ENERGY>(
-                    avx, input, &mut b, l, &mut acc, &mut moved,
+                    avx,
+                    input.constants(),
+                    &mut b,
+                    l,
+                    &mut acc,
+                    &mut moved,
                 );
             } else {
                 for l in l..l + 4 {
@@ -344,8 +318,14 @@ fn one<
                 let new = (vx[l], vz[l], omega[l], sdx[l], sdz[l], sdphi[l]);
                 let old = (vx_old, vz_old, omega_old, sdx_old, sdz_old, sdphi_old);
                 let body = (m, inertia[l], anchor_damping);
-                free_shares::<f64, PAPER, ROT, GRAVITY, DAMPING>(input, |c| c, body, old, new)
-                    .add_to(acc);
+                free_shares::<f64, PAPER, ROT, GRAVITY, DAMPING>(
+                    input.constants(),
+                    |c| c,
+                    body,
+                    old,
+                    new,
+                )
+                .add_to(acc);
             }
         }
     }
@@ -476,8 +456,7 @@ mod tests {
     #[test]
     fn four_free_elements_in_lanes_have_the_bits_of_one_at_a_time_in_every_variant() {
         if !Isa::Avx2.available() {
-            eprintln!("no AVX2 here: nothing to compare");
-            return;
+            return; // nothing to compare on a processor without AVX2
         }
         macro_rules! each {
             ($($p:literal $r:literal $g:literal $d:literal),*) => {$(

@@ -5,8 +5,18 @@
 
 use std::ops::{Add, Mul, Sub};
 
-use super::element_pass::ElementInputs;
 use super::energy::ElementEnergy;
+
+/// The pass's constants that an element's step reads.
+#[derive(Clone, Copy)]
+pub(super) struct StepConstants {
+    /// The time step, s.
+    pub(super) dt: f64,
+    /// The global damping coefficient eta of (2.3), 1/s (read only with damping on).
+    pub(super) global_damping: f64,
+    /// Gravity's acceleration, m/s^2 (read only with gravity on).
+    pub(super) gravity: f64,
+}
 
 /// An anchor dashpot's force (cx, cz), N, and its anchor's velocity (vx, vz), m/s.
 type AnchorDashpot<T> = (T, T, T, T);
@@ -59,7 +69,7 @@ pub(super) fn free_shares<
     const GRAVITY: bool,
     const DAMPING: bool,
 >(
-    input: &ElementInputs,
+    input: StepConstants,
     k: impl Fn(f64) -> T + Copy,
     (m, inertia, anchor_damping): (T, T, Option<AnchorDashpot<T>>),
     (vx_old, vz_old, omega_old, sdx_old, sdz_old, sdphi_old): (T, T, T, T, T, T),

@@ -10,6 +10,7 @@ pub mod cell_grid;
 pub mod contact_lanes;
 pub mod contact_law;
 pub mod effects;
+mod element_block;
 #[cfg(target_arch = "x86_64")]
 mod element_lanes;
 pub mod element_pass;
