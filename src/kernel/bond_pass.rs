@@ -64,7 +64,7 @@ pub fn bond_pass<
     // four pairs at a time where the processor has AVX2
     #[cfg(target_arch = "x86_64")]
     let lanes = (PORE && input.isa == Isa::Avx2).then(Avx::detect).flatten();
-    let c = chunk_len(rest.len(), MIN_PAIRS_PER_TASK);
+    let c = chunk_len(rest.len(), MIN_PAIRS_PER_TASK, input.threads);
     (
         rest.par_chunks(c),
         state.par_chunks_mut(c),

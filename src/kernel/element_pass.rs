@@ -51,6 +51,8 @@ pub struct ElementInputs<'a> {
     pub global_damping: f64,
     /// The instruction set of the inner loop (the same bits with any).
     pub isa: Isa,
+    /// The threads the pass may split into (`tasks::PoolShare`; the same bits with any).
+    pub threads: usize,
 }
 
 /// Sums, integrates, and returns the largest squared displacement since the last neighbour
@@ -89,7 +91,7 @@ pub fn element_pass<
         division: _,
         motion,
     } = elements;
-    let c = chunk_len(x.len(), MIN_ELEMENTS_PER_TASK);
+    let c = chunk_len(x.len(), MIN_ELEMENTS_PER_TASK, input.threads);
     #[cfg(target_arch = "x86_64")]
     let lanes = (input.isa == Isa::Avx2).then(Avx::detect).flatten();
     (
@@ -412,6 +414,7 @@ mod tests {
             gravity: 9.81,
             global_damping: 3.0,
             isa,
+            threads: 2,
         };
         let mut force = vec![[0.0; 3]; e.len()];
         let mut sums = vec![ElementEnergy::default(); e.len().div_ceil(BLOCK)];

@@ -50,5 +50,6 @@ pub use simulation::{
     KernelError, STANDARD_GRAVITY, SceneConfig, Simulation, Snapshot, StepReport,
 };
 pub use strength::StrengthScale;
+pub use tasks::PoolShare;
 pub use timestep::StabilityBound;
 pub use wave_speeds::{Strength, WaveSpeedMaterial};

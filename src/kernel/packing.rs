@@ -29,6 +29,8 @@ pub struct PairInputs<'a> {
     pub carried: Carried,
     /// The instruction set of the inner loops (the same bits with any).
     pub isa: Isa,
+    /// The threads the passes may split into (`tasks::PoolShare`; the same bits with any).
+    pub threads: usize,
 }
 
 /// Which of the ledger's carries (`energy.rs`) hold the step before, for this step's passes
@@ -69,10 +71,11 @@ pub struct Kinematics {
     pub division: u32,
 }
 
-/// Packs the element arrays into `out` (see [`Kinematics`]), the loop compiled for `isa`.
-pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa) {
+/// Packs the element arrays into `out` (see [`Kinematics`]), the loop compiled for `isa`, split
+/// into at most `threads` tasks.
+pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa, threads: usize) {
     out.resize(e.len(), Kinematics::default());
-    let c = chunk_len(e.len(), 4 * MIN_PAIRS_PER_TASK);
+    let c = chunk_len(e.len(), 4 * MIN_PAIRS_PER_TASK, threads);
     out.par_chunks_mut(c).enumerate().for_each(|(chunk, out)| {
         isa.run(
             #[inline(always)]

@@ -86,7 +86,7 @@ pub fn contact_pass<
     let close = ENERGY && CONTACT_DASHPOT && input.carried.contact_dashpots;
     #[cfg(target_arch = "x86_64")]
     let lanes = (input.isa == Isa::Avx2).then(Avx::detect).flatten();
-    let c = chunk_len(ci.len(), MIN_PAIRS_PER_TASK);
+    let c = chunk_len(ci.len(), MIN_PAIRS_PER_TASK, input.threads);
     (
         ci.par_chunks(c),
         cj.par_chunks(c),

@@ -21,6 +21,7 @@ use super::pair_pass::{contact_pass, dispatch};
 use super::pore_law::BreakCause;
 use super::pore_law::PoreConstants;
 use super::pore_springs::{BreakEvent, PoreSpringSet};
+use super::tasks::PoolShare;
 use super::timestep::{StabilityBound, StabilityInputs, stability_bound};
 
 /// Standard gravity, m/s^2.
@@ -161,6 +162,8 @@ pub struct Simulation {
     ran: Effects,
     /// The instruction set of the passes' inner loops (`isa.rs`): the best the processor has.
     isa: Isa,
+    /// The share of its rayon pool the passes split into (`tasks::PoolShare`).
+    pool_share: PoolShare,
 }
 
 impl Simulation {
@@ -242,6 +245,7 @@ impl Simulation {
             active: config.effects,
             ran: Effects::NONE,
             isa: Isa::best(),
+            pool_share: PoolShare::default(),
         };
         sim.rebuild_tables();
         sim.bond_rest = pack_bonds(&sim.pore_springs);
@@ -384,6 +388,12 @@ impl Simulation {
         self.isa = isa;
     }
 
+    /// Splits each step's passes into this simulation's share of its rayon pool's threads (by
+    /// default all of them). The results are the same bits with any.
+    pub fn set_pool_share(&mut self, share: PoolShare) {
+        self.pool_share = share;
+    }
+
     /// The instruction set the passes run with.
     pub fn isa(&self) -> Isa {
         self.isa
@@ -483,7 +493,8 @@ impl Simulation {
             report.rebuilt = true;
         }
         // 2. pairs
-        pack_kinematics(&self.elements, &mut self.kinematics, self.isa);
+        let threads = self.pool_share.threads();
+        pack_kinematics(&self.elements, &mut self.kinematics, self.isa, threads);
         self.ran = self.ran.or(fx);
         let (nb, nc) = (self.pore_springs.len(), self.neighbours.contacts.len());
         self.pair_force.resize(2 * (nb + nc), [0.0; 3]);
@@ -513,6 +524,7 @@ impl Simulation {
             step: self.step,
             carried,
             isa: self.isa,
+            threads,
         };
         let pores = &mut self.pore_springs;
         (report.breaks, report.pairs_in_lanes) = dispatch!(bond_pass [];
@@ -541,6 +553,7 @@ impl Simulation {
             gravity: self.config.gravity,
             global_damping: self.config.global_damping,
             isa: self.isa,
+            threads,
         };
         let elements = &mut self.elements;
         let force = &mut self.force;

@@ -1,5 +1,8 @@
 //! How a pass splits into rayon tasks: whole blocks of the ledger's sums, few enough that waking
-//! a thread pays.
+//! a thread pays, and no more than the simulation's share of its pool's threads.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::energy::BLOCK;
 
@@ -8,13 +11,70 @@ use super::energy::BLOCK;
 /// 1,500 elements) on two threads: 8,192 (one task) 2.9 s, 2,048 2.3 s, 1,024 1.74 s, 512 1.79 s.
 pub const MIN_PAIRS_PER_TASK: usize = 1024;
 
-/// Length of the chunks a pass over `n` items splits into: one chunk per thread, at least
-/// `min` items each, in whole blocks of the ledger's sums ([`BLOCK`]). Every item is computed on
-/// its own and the sums are taken block by block, so the partition changes no bit of the result,
-/// whatever the thread count.
-pub fn chunk_len(n: usize, min: usize) -> usize {
-    let c = min
-        .max(n.div_ceil(rayon::current_num_threads().max(1)))
-        .max(1);
+/// Length of the chunks a pass over `n` items splits into: one chunk per thread of `threads`,
+/// at least `min` items each, in whole blocks of the ledger's sums ([`BLOCK`]). Every item is
+/// computed on its own and the sums are taken block by block, so the partition changes no bit
+/// of the result, whatever the thread count.
+pub fn chunk_len(n: usize, min: usize, threads: usize) -> usize {
+    let c = min.max(n.div_ceil(threads.max(1))).max(1);
     c.div_ceil(BLOCK) * BLOCK
+}
+
+/// How many simulations run side by side, as counted by whoever runs them (the pipeline counts
+/// its running stages): each step's passes split into the current rayon pool's threads divided
+/// by that count, so that two stages on two cores each run their passes in one task instead of
+/// handing half of every pass to a thread that the other stage keeps busy. A simulation without
+/// a count splits into all of its pool's threads. The results do not depend on it
+/// ([`chunk_len`]).
+#[derive(Clone, Debug, Default)]
+pub struct PoolShare(Option<Arc<AtomicUsize>>);
+
+impl PoolShare {
+    /// A share of the cores among the simulations `count` counts.
+    pub fn counted(count: Arc<AtomicUsize>) -> PoolShare {
+        PoolShare(Some(count))
+    }
+
+    /// The threads a pass may split into now: the current pool's, divided by the simulations
+    /// counted (at least one).
+    pub fn threads(&self) -> usize {
+        let pool = rayon::current_num_threads().max(1);
+        match &self.0 {
+            Some(count) => (pool / count.load(Ordering::Relaxed).max(1)).max(1),
+            None => pool,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunks_are_whole_blocks_one_per_thread_and_never_below_the_least() {
+        assert_eq!(chunk_len(2692, 1024, 2), 1536);
+        assert_eq!(chunk_len(2692, 1024, 1), 2816);
+        assert_eq!(chunk_len(100, 1024, 2), 1024);
+        assert_eq!(chunk_len(100_000, 512, 4), 25_088);
+        assert_eq!(chunk_len(0, 1024, 0), 1024);
+    }
+
+    #[test]
+    fn a_counted_share_divides_the_pool_among_the_running_simulations() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let count = Arc::new(AtomicUsize::new(0));
+        let share = PoolShare::counted(count.clone());
+        let threads = || pool.install(|| share.threads());
+        assert_eq!(threads(), 2, "nothing counted yet: the whole pool");
+        count.store(1, Ordering::Relaxed);
+        assert_eq!(threads(), 2);
+        count.store(2, Ordering::Relaxed);
+        assert_eq!(threads(), 1);
+        count.store(3, Ordering::Relaxed);
+        assert_eq!(threads(), 1, "never below one thread");
+        assert_eq!(pool.install(|| PoolShare::default().threads()), 2);
+    }
 }

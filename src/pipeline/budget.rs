@@ -103,6 +103,12 @@ fn bytes_of(text: &str) -> Option<u64> {
 
 /// Plans every stage in run order and checks each plan against the budget.
 pub fn check(p: &Pipeline, dag: &Dag) -> Result<Vec<Plan>, InputError> {
+    Ok(planned(p, dag)?.into_iter().map(|(plan, _)| plan).collect())
+}
+
+/// Every stage's plan, checked against the budget, with the model it works on (its own, else
+/// the one it was given).
+fn planned(p: &Pipeline, dag: &Dag) -> Result<Vec<(Plan, Option<ModelShape>)>, InputError> {
     let n = p.stages.len();
     let mut plans: Vec<Option<Plan>> = (0..n).map(|_| None).collect();
     // the model each stage hands on: its own, else the one it was given
@@ -120,7 +126,25 @@ pub fn check(p: &Pipeline, dag: &Dag) -> Result<Vec<Plan>, InputError> {
         models[s] = plan.model.clone().or_else(|| given.cloned());
         plans[s] = Some(plan);
     }
-    Ok(plans.into_iter().map(Option::unwrap_or_default).collect())
+    Ok(plans
+        .into_iter()
+        .zip(models)
+        .map(|(plan, model)| (plan.unwrap_or_default(), model))
+        .collect())
+}
+
+/// Each stage's planned work in element-steps (its planned time steps, an upper bound, times
+/// its model's elements), 0 for a stage that plans no steps or a pipeline that does not plan.
+pub fn element_steps(p: &Pipeline, dag: &Dag) -> Vec<f64> {
+    match planned(p, dag) {
+        Ok(plans) => plans
+            .iter()
+            .map(|(plan, model)| {
+                plan.work.steps as f64 * model.as_ref().map_or(0, |m| m.elements) as f64
+            })
+            .collect(),
+        Err(_) => vec![0.0; p.stages.len()],
+    }
 }
 
 const GIB: f64 = (1u64 << 30) as f64;

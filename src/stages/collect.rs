@@ -272,6 +272,7 @@ mod tests {
             seed: 0,
             upstream: vec![("m[dt=0.1]", &ta), ("m[dt=0.2]", &tb)],
             progress: &|_| {},
+            pool_share: Default::default(),
         };
         let out = run(&input).unwrap();
         let t = &out.tables[0];

@@ -194,6 +194,8 @@ pub struct StageInput<'a> {
     pub upstream: Vec<(&'a str, &'a [Table])>,
     /// Reports progress of a long stage.
     pub progress: ProgressFn<'a>,
+    /// The stage's share of the rayon pool it runs on (the pipeline counts the stages on it).
+    pub pool_share: crate::kernel::PoolShare,
 }
 
 impl StageInput<'_> {

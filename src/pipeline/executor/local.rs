@@ -1,8 +1,13 @@
 //! The local backend: each stage on its own thread of this process, up to `--jobs` at once,
-//! sharing one rayon pool of `--threads` threads (made when a stage first has to run: a fully
-//! cached run starts no threads).
+//! each with a rayon pool of `--threads` threads of its own (made when the stage starts: a fully
+//! cached run starts no threads). The stages running side by side are counted, and each splits
+//! its passes into its share of the threads (`kernel::PoolShare`): two stages on two cores each
+//! run on one. One pool shared by the stages let a thread that waited in one stage's pass take
+//! up a whole other stage, and the first stage's step waited for all of it (the paper's
+//! `fault-press` took 7.0 s beside the crust's pre-shear instead of 0.7 s).
 
-use std::sync::OnceLock;
+use std::sync::Arc;
+use std::sync::atomic::AtomicUsize;
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::Scope;
 
@@ -21,8 +26,8 @@ pub struct Context<'e> {
     pub options: &'e RunOptions,
     pub log: &'e (dyn Fn(&str) + Sync),
     pub progress: ProgressFn<'e>,
-    /// The shared pool, made on first use.
-    pub pool: &'e OnceLock<Result<rayon::ThreadPool, String>>,
+    /// The stages running now (each splits its passes into its share of the threads).
+    pub stages_running: Arc<AtomicUsize>,
 }
 
 /// Threads of this process.
@@ -54,17 +59,11 @@ impl Backend for Local<'_, '_> {
 
     fn submit(&mut self, tasks: Vec<Task>) -> Result<(), RunError> {
         let c = self.context;
-        let pool = c
-            .pool
-            .get_or_init(|| {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(c.options.threads.max(1))
-                    .build()
-                    .map_err(|e| e.to_string())
-            })
-            .as_ref()
-            .map_err(|e| RunError::Io(std::io::Error::other(e.clone())))?;
         for task in tasks {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(c.options.threads.max(1))
+                .build()
+                .map_err(|e| RunError::Io(std::io::Error::other(e.to_string())))?;
             let sender = self.sender.clone();
             self.out += 1;
             self.scope.spawn(move || {
@@ -77,9 +76,10 @@ impl Backend for Local<'_, '_> {
                     key: &task.key,
                     forced: task.forced,
                     threads: c.options.threads,
+                    stages_running: &c.stages_running,
                 };
                 let made = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    object::make_object(&job, &task.upstream, pool, c.log, c.progress)
+                    object::make_object(&job, &task.upstream, &pool, c.log, c.progress)
                 }));
                 // a panic is a bug; it fails its stage (and says so) rather than the run
                 let outcome = made.unwrap_or_else(|panic| {

@@ -1,9 +1,10 @@
 //! Running a pipeline: every stage in topological order, from the cache where its key is
 //! there, otherwise run in a temporary directory and committed, saying why it ran.
 //!
-//! Stages whose upstream stages are all done run together, up to `jobs` at a time, sharing one
-//! rayon pool of `threads` threads. A stage that fails writes nothing into the cache; the stages
-//! after it are skipped.
+//! Stages whose upstream stages are all done run together, up to `jobs` at a time, the one with
+//! the most planned work ahead of it first (`priority.rs`), each on a rayon pool of `threads`
+//! threads of its own, of which it uses its share (`local.rs`). A stage that fails writes nothing
+//! into the cache; the stages after it are skipped.
 //!
 //! This file schedules; `object.rs` makes and reads a stage's object (its tables, documents
 //! and manifest), `diagnostics.rs` keeps the last good state of a stage a guard stopped, and
@@ -18,14 +19,15 @@ mod local;
 mod object;
 pub mod pictures;
 mod planning;
+mod priority;
 mod record;
+mod running;
 pub mod slurm;
 pub mod task;
 
 use std::collections::{BTreeMap, VecDeque};
 use std::io;
 use std::path::PathBuf;
-use std::sync::OnceLock;
 
 use serde_json::{Value, json};
 
@@ -52,7 +54,7 @@ pub struct RunOptions {
     pub dry_run: bool,
     /// Stages at a time.
     pub jobs: usize,
-    /// Threads of the shared rayon pool.
+    /// Threads of each stage's rayon pool (a stage uses its share of them while others run).
     pub threads: usize,
     /// Where `results/<pipeline>/<stage>` views are made (None: none).
     pub results: Option<PathBuf>,
@@ -162,7 +164,6 @@ fn execute(
             nested,
         ),
         Executor::Local => {
-            let pool = OnceLock::new();
             let context = local::Context {
                 pipeline,
                 dag,
@@ -170,7 +171,7 @@ fn execute(
                 options,
                 log,
                 progress,
-                pool: &pool,
+                stages_running: Default::default(),
             };
             std::thread::scope(|scope| {
                 let mut backend = local::Local::new(scope, &context);
@@ -198,6 +199,7 @@ fn schedule(
 ) -> Result<Vec<StageReport>, RunError> {
     let selected = selection(pipeline, dag, &options.only);
     let last = store.last_run(&pipeline.name);
+    let rank = priority::ranks(pipeline, dag);
     let n = pipeline.stages.len();
     let mut board = Board {
         done: (0..n).map(|_| None).collect(),
@@ -239,6 +241,7 @@ fn schedule(
         }
         let room = backend.room().min(queue.len());
         if room > 0 {
+            priority::order(&mut queue, &rank);
             board.register(store)?;
             let batch: Vec<Task> = queue.drain(..room).collect();
             if let Err(e) = backend.submit(batch) {

@@ -5,7 +5,8 @@
 use std::fs::{self, File};
 use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::sync::atomic::AtomicUsize;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use serde_json::{Value, json};
@@ -14,6 +15,8 @@ use sha2::{Digest, Sha256};
 use super::ProgressFn;
 use super::diagnostics::write_diagnostic;
 use super::pictures;
+use super::running::{Beside, Counted};
+use crate::kernel::PoolShare;
 use crate::pipeline::dag::Dag;
 use crate::pipeline::fingerprint::{CODE_FINGERPRINT, KeyRecord, canonical};
 use crate::pipeline::spec::Pipeline;
@@ -61,6 +64,8 @@ pub struct Job<'a> {
     pub forced: bool,
     /// Threads of the pool, for the manifest.
     pub threads: usize,
+    /// The backend's stages running now, this one counted while it runs.
+    pub stages_running: &'a Arc<AtomicUsize>,
 }
 
 /// A stage's object, made now or found made by another run while this one waited.
@@ -132,8 +137,12 @@ pub fn make_object(
             .map(|(n, t)| (n.as_str(), t.as_slice()))
             .collect(),
         progress: &|tick| progress(&stage.name, Some(tick)),
+        pool_share: PoolShare::counted(job.stages_running.clone()),
     };
-    let ran = pool.install(|| (stage.kind.run)(&input));
+    let ran = {
+        let _counted = Counted::count(job.stages_running);
+        pool.install(|| (stage.kind.run)(&input))
+    };
     // the stage's progress ends here, before its completion line
     progress(&stage.name, None);
     let output = match ran {
@@ -356,38 +365,6 @@ pub fn load_tables(dir: &Path) -> io::Result<Vec<Table>> {
             ))
         })
         .collect()
-}
-
-/// Stages making their objects in this process now, and how many ever started.
-static RUNNING: AtomicUsize = AtomicUsize::new(0);
-static STARTED: AtomicU64 = AtomicU64::new(0);
-
-/// Whether a stage ran alone in this process: no other stage running when it started and none
-/// started before it ended. Its wall and CPU seconds and peak memory are its own only then (two
-/// stages side by side share the cores, the process's CPU clock and its memory high-water mark,
-/// which each stage resets as it starts). Dropped, the stage no longer counts as running.
-struct Beside {
-    others_at_start: usize,
-    started_as: u64,
-}
-
-impl Beside {
-    fn start() -> Beside {
-        Beside {
-            others_at_start: RUNNING.fetch_add(1, Ordering::SeqCst),
-            started_as: STARTED.fetch_add(1, Ordering::SeqCst) + 1,
-        }
-    }
-
-    fn alone(&self) -> bool {
-        self.others_at_start == 0 && STARTED.load(Ordering::SeqCst) == self.started_as
-    }
-}
-
-impl Drop for Beside {
-    fn drop(&mut self) {
-        RUNNING.fetch_sub(1, Ordering::SeqCst);
-    }
 }
 
 /// Resets the process's peak resident memory (Linux: `/proc/self/clear_refs`), where the

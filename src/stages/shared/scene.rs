@@ -164,7 +164,8 @@ impl Scene {
                 )));
             }
         }
-        let sim = make(config)?;
+        let mut sim = make(config)?;
+        sim.set_pool_share(input.pool_share.clone());
         let mut scene = Scene {
             groups,
             stage,
@@ -203,6 +204,7 @@ impl Scene {
             seed: 0,
             upstream,
             progress: &|_| {},
+            pool_share: Default::default(),
         };
         let scene = Scene::load_checked(&input, &integration, "timestep", false)?;
         Ok((scene.sim.stability(), integration.dt()))
