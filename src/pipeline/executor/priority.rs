@@ -5,9 +5,10 @@
 //! A stage's work is its plan's element-steps (`budget::element_steps`): planned time steps, an
 //! upper bound, times its model's elements. They are poor durations (a stage that stops when
 //! its model comes to rest plans its whole allowance; the shear box's scalar bond turns cost
-//! five times a rupture's per element-step) but they rank the chains well: the paper pipeline's
-//! crust branch, which ends in two long stages after the compression, then starts them the
-//! moment the compression ends, instead of after the stages that became ready before it.
+//! five times a rupture's per element-step) but they rank the chains well: in a simulation of the
+//! paper pipeline's graph two at a time, with its stages' measured times scattered by 0.6-1.4,
+//! this order ends within 1.3% of the lower bound, where the order in which stages became ready
+//! ended up to 19% above it (README, "Stages side by side").
 
 use std::collections::VecDeque;
 
