@@ -1,7 +1,6 @@
 //! How a pass splits into rayon tasks: whole blocks of the ledger's sums, few enough that waking
 //! a thread pays, and no more than the simulation's share of its pool's threads.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::energy::BLOCK;
@@ -26,12 +25,12 @@ pub fn chunk_len(n: usize, min: usize, threads: usize) -> usize {
 /// handing half of every pass to a thread that the other stage keeps busy. A simulation without
 /// a count splits into all of its pool's threads. The results do not depend on it
 /// ([`chunk_len`]).
-#[derive(Clone, Debug, Default)]
-pub struct PoolShare(Option<Arc<AtomicUsize>>);
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PoolShare(Option<&'static AtomicUsize>);
 
 impl PoolShare {
     /// A share of the cores among the simulations `count` counts.
-    pub fn counted(count: Arc<AtomicUsize>) -> PoolShare {
+    pub fn counted(count: &'static AtomicUsize) -> PoolShare {
         PoolShare(Some(count))
     }
 
@@ -39,7 +38,7 @@ impl PoolShare {
     /// counted (at least one).
     pub fn threads(&self) -> usize {
         let pool = rayon::current_num_threads().max(1);
-        match &self.0 {
+        match self.0 {
             Some(count) => (pool / count.load(Ordering::Relaxed).max(1)).max(1),
             None => pool,
         }
@@ -65,8 +64,9 @@ mod tests {
             .num_threads(2)
             .build()
             .unwrap();
-        let count = Arc::new(AtomicUsize::new(0));
-        let share = PoolShare::counted(count.clone());
+        static COUNT: AtomicUsize = AtomicUsize::new(0);
+        let count = &COUNT;
+        let share = PoolShare::counted(count);
         let threads = || pool.install(|| share.threads());
         assert_eq!(threads(), 2, "nothing counted yet: the whole pool");
         count.store(1, Ordering::Relaxed);

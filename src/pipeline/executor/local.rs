@@ -6,8 +6,6 @@
 //! up a whole other stage, and the first stage's step waited for all of it (the paper's
 //! `fault-press` took 7.0 s beside the crust's pre-shear instead of 0.7 s).
 
-use std::sync::Arc;
-use std::sync::atomic::AtomicUsize;
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::Scope;
 
@@ -26,8 +24,6 @@ pub struct Context<'e> {
     pub options: &'e RunOptions,
     pub log: &'e (dyn Fn(&str) + Sync),
     pub progress: ProgressFn<'e>,
-    /// The stages running now (each splits its passes into its share of the threads).
-    pub stages_running: Arc<AtomicUsize>,
 }
 
 /// Threads of this process.
@@ -76,7 +72,6 @@ impl Backend for Local<'_, '_> {
                     key: &task.key,
                     forced: task.forced,
                     threads: c.options.threads,
-                    stages_running: &c.stages_running,
                 };
                 let made = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     object::make_object(&job, &task.upstream, &pool, c.log, c.progress)

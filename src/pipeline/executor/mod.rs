@@ -171,7 +171,6 @@ fn execute(
                 options,
                 log,
                 progress,
-                stages_running: Default::default(),
             };
             std::thread::scope(|scope| {
                 let mut backend = local::Local::new(scope, &context);

@@ -5,8 +5,6 @@
 use std::fs::{self, File};
 use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::AtomicUsize;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use serde_json::{Value, json};
@@ -15,7 +13,7 @@ use sha2::{Digest, Sha256};
 use super::ProgressFn;
 use super::diagnostics::write_diagnostic;
 use super::pictures;
-use super::running::{Beside, Counted};
+use super::running::{Beside, stages_running};
 use crate::kernel::PoolShare;
 use crate::pipeline::dag::Dag;
 use crate::pipeline::fingerprint::{CODE_FINGERPRINT, KeyRecord, canonical};
@@ -64,8 +62,6 @@ pub struct Job<'a> {
     pub forced: bool,
     /// Threads of the pool, for the manifest.
     pub threads: usize,
-    /// The backend's stages running now, this one counted while it runs.
-    pub stages_running: &'a Arc<AtomicUsize>,
 }
 
 /// A stage's object, made now or found made by another run while this one waited.
@@ -137,12 +133,9 @@ pub fn make_object(
             .map(|(n, t)| (n.as_str(), t.as_slice()))
             .collect(),
         progress: &|tick| progress(&stage.name, Some(tick)),
-        pool_share: PoolShare::counted(job.stages_running.clone()),
+        pool_share: PoolShare::counted(stages_running()),
     };
-    let ran = {
-        let _counted = Counted::count(job.stages_running);
-        pool.install(|| (stage.kind.run)(&input))
-    };
+    let ran = pool.install(|| (stage.kind.run)(&input));
     // the stage's progress ends here, before its completion line
     progress(&stage.name, None);
     let output = match ran {

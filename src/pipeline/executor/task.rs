@@ -144,7 +144,6 @@ pub fn exec_stage(
         key,
         forced: record["forced"].as_bool().unwrap_or(false),
         threads,
-        stages_running: &Default::default(),
     };
     Ok(object::make_object(&job, &dirs, &pool, log, &|_, _| {})?)
 }

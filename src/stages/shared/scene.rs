@@ -165,7 +165,7 @@ impl Scene {
             }
         }
         let mut sim = make(config)?;
-        sim.set_pool_share(input.pool_share.clone());
+        sim.set_pool_share(input.pool_share);
         let mut scene = Scene {
             groups,
             stage,
