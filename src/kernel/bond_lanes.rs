@@ -10,8 +10,8 @@
 //! code alone, every bit of the state and the ledger.
 
 use super::contact_lanes::{Energy4, Side, by_pair, element_contact, geometry};
-use super::energy::{BondCarry, PairEnergy};
 use super::lanes::{Avx, F4, M4};
+use super::ledger_lanes::BondCarries;
 use super::material::PoreShear;
 use super::packing::{BondRest, PairInputs};
 use super::pore_law::{EIGHTHS, PoreConstants, PoreState, SERIES, bond_turn};
@@ -24,12 +24,12 @@ pub struct Four {
     /// The element contacts' shear histories f_es after the step.
     pub contact_shear: [f64; 4],
     /// The pairs' shares of the ledger (`ENERGY` only).
-    pub energy: [PairEnergy; 4],
+    pub(super) energy: Energy4,
     /// The carries the next step reads (`ENERGY` only): dashpot forces (x, z, shear), strain,
-    /// shear strain (see [`BondCarry`]).
-    pub carry: [[f64; 5]; 4],
+    /// shear strain (see [`BondCarry`](super::energy::BondCarry)).
+    pub(super) carry: [F4; 5],
     /// The carried dashpots' work over the half step after the last (read when carried).
-    pub dashpot_after_last: [f64; 4],
+    pub(super) dashpot_after_last: F4,
 }
 
 /// The common step of pairs `bonds` (four), whose pore springs are in `state`, contacts' shear
@@ -50,7 +50,7 @@ pub fn four_bonds<
     bonds: &[BondRest],
     state: &[PoreState],
     contact_shear: &[f64],
-    carry: &[BondCarry],
+    carry: &BondCarries,
     strength: &[StrengthScale],
     close: bool,
 ) -> Option<Four> {
@@ -118,33 +118,18 @@ pub fn four_bonds<
     let moment_shear = contact_shear + moment_shear;
     let shear = contact_shear + shear;
     let dashpot_after_last = if ENERGY && close {
-        let carried = |f: fn(&BondCarry) -> f64| avx.lanes(|l| f(&carry[l]));
-        g.half_work(
-            avx,
-            [
-                carried(|c| c.dashpot.x),
-                carried(|c| c.dashpot.z),
-                carried(|c| c.dashpot.shear),
-            ],
-        )
+        let d = &carry.dashpot;
+        g.half_work(avx, [avx.load(&d.x), avx.load(&d.z), avx.load(&d.shear)])
     } else {
         zero
     };
+    let [x, z, f_s] = g.dashpot_carry(&e);
     Some(Four {
         resultants: by_pair(g.resultants(normal, shear, moment_shear, &a, &b)),
         contact_shear: history.to_array(),
-        energy: if ENERGY {
-            e.lanes()
-        } else {
-            [PairEnergy::default(); 4]
-        },
-        carry: if ENERGY {
-            let [x, z, f_s] = g.dashpot_carry(&e);
-            by_pair([x, z, f_s, e.pore_strain, e.pore_shear_strain])
-        } else {
-            [[0.0; 5]; 4]
-        },
-        dashpot_after_last: dashpot_after_last.to_array(),
+        energy: e,
+        carry: [x, z, f_s, e.pore_strain, e.pore_shear_strain],
+        dashpot_after_last,
     })
 }
 

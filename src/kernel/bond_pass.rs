@@ -8,12 +8,13 @@ use rayon::prelude::*;
 #[cfg(target_arch = "x86_64")]
 use super::bond_lanes::four_bonds;
 use super::contact_law::element_contact;
-use super::energy::{BLOCK, BondCarry, DashpotCarry, PairEnergy, PairSums};
+use super::energy::{BLOCK, PairEnergy, PairSums};
 use super::isa::Isa;
 #[cfg(target_arch = "x86_64")]
 use super::lanes::Avx;
+use super::ledger_lanes::{BlockSums, BondCarries, BondFlags};
 use super::packing::{BondRest, PairInputs};
-use super::pair_pass::{add_to_block, geometry, write_halves};
+use super::pair_pass::{geometry, write_halves};
 use super::pore_law::{BreakCause, PoreState, pore_spring, shear_strain};
 use super::pore_springs::PoreSpringSet;
 use super::strength::StrengthScale;
@@ -41,7 +42,7 @@ pub fn bond_pass<
     rest: &[BondRest],
     pores: &mut PoreSpringSet,
     out: &mut [[f64; 3]],
-    carry: &mut [BondCarry],
+    carry: &mut [BondCarries],
     sums: &mut [PairSums],
 ) -> (u32, u32) {
     let PoreSpringSet {
@@ -75,7 +76,7 @@ pub fn bond_pass<
         cracked_shear_force.par_chunks_mut(c),
         contact_shear_force.par_chunks_mut(c),
         out.par_chunks_mut(2 * c),
-        carry.par_chunks_mut(c),
+        carry.par_chunks_mut(c / 4),
         sums.par_chunks_mut(c / BLOCK),
     )
         .into_par_iter()
@@ -101,8 +102,8 @@ pub fn bond_pass<
                     cracked: &mut cracked[..n],
                     contact_shear: &mut contact_shear[..n],
                     out: &mut out[..2 * n],
-                    carry: &mut carry[..n],
-                    sums,
+                    carry: &mut carry[..n.div_ceil(4)],
+                    sums: BlockSums::new(sums, n),
                     strength,
                 };
                 input.isa.run(
@@ -121,19 +122,9 @@ pub fn bond_pass<
         .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
 }
 
-/// What a bond pass's step asks of the ledger's carries (see [`Carried`](super::packing::Carried)).
-#[derive(Clone, Copy)]
-struct BondFlags {
-    /// The pairs have dashpots (contact or pore).
-    dashpots: bool,
-    /// Close the carried dashpots' half step after the last step.
-    close: bool,
-    /// The carried strains hold the step before.
-    known: bool,
-}
-
 /// One rayon task's pore-spring pairs: every slice has the chunk's length (`out` twice it,
-/// `strength` it or none), so that indexing by a pair of the chunk needs no further check.
+/// `carry` a group per four, `strength` it or none), so that indexing by a pair of the chunk
+/// needs no further check.
 struct BondChunk<'s> {
     rest: &'s [BondRest],
     state: &'s mut [PoreState],
@@ -144,8 +135,8 @@ struct BondChunk<'s> {
     cracked: &'s mut [f64],
     contact_shear: &'s mut [f64],
     out: &'s mut [[f64; 3]],
-    carry: &'s mut [BondCarry],
-    sums: &'s mut [PairSums],
+    carry: &'s mut [BondCarries],
+    sums: BlockSums<'s>,
     strength: &'s [StrengthScale],
 }
 
@@ -166,7 +157,6 @@ impl BondChunk<'_> {
         flags: BondFlags,
         #[cfg(target_arch = "x86_64")] lanes: Option<Avx>,
     ) -> (u32, u32) {
-        let mut block = PairSums::default();
         let (mut broke, mut in_lanes) = (0, 0);
         let n = self.rest.len();
         let mut k = 0;
@@ -174,14 +164,14 @@ impl BondChunk<'_> {
         if let Some(avx) = lanes {
             while k + 4 <= n {
                 if self.four::<FRICTION, CONTACT_DASHPOT, PORE_DASHPOT, ROT, ENERGY>(
-                    avx, input, k, flags, &mut block,
+                    avx, input, k, flags,
                 ) {
                     in_lanes += 4;
                 } else {
                     for k in k..k + 4 {
                         broke += self
                             .one::<FRICTION, CONTACT_DASHPOT, PORE, PORE_DASHPOT, ROT, ENERGY>(
-                                input, k, flags, &mut block,
+                                input, k, flags,
                             );
                     }
                 }
@@ -189,9 +179,8 @@ impl BondChunk<'_> {
             }
         }
         for k in k..n {
-            broke += self.one::<FRICTION, CONTACT_DASHPOT, PORE, PORE_DASHPOT, ROT, ENERGY>(
-                input, k, flags, &mut block,
-            );
+            broke += self
+                .one::<FRICTION, CONTACT_DASHPOT, PORE, PORE_DASHPOT, ROT, ENERGY>(input, k, flags);
         }
         (broke, in_lanes)
     }
@@ -210,11 +199,10 @@ impl BondChunk<'_> {
         input: &PairInputs,
         k: usize,
         flags: BondFlags,
-        block: &mut PairSums,
     ) -> u32 {
         let kin = input.kinematics;
         let bond = &self.rest[k];
-        let carry = &mut self.carry[k];
+        let (carry, lane) = (&mut self.carry[k / 4], k % 4);
         let (a, b) = (&kin[bond.i as usize], &kin[bond.j as usize]);
         let g = geometry::<ROT>(a, b);
         let division = a.division as usize;
@@ -223,11 +211,15 @@ impl BondChunk<'_> {
         if flags.close {
             // the half step after the last one, over the increments just taken
             let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
-            block.dashpot_after_last += carry.dashpot.half_work(a.dx - b.dx, a.dz - b.dz, turn);
+            let work = carry
+                .dashpot
+                .get(lane)
+                .half_work(a.dx - b.dx, a.dz - b.dz, turn);
+            self.sums.add_after_last(k, work);
         }
         // a pore spring's strain at the step before (for the energy a crack releases)
         let previous = if flags.known {
-            (carry.strain, carry.shear_strain)
+            (carry.strain[lane], carry.shear_strain[lane])
         } else {
             (f64::NAN, f64::NAN)
         };
@@ -289,13 +281,12 @@ impl BondChunk<'_> {
         }
         if ENERGY {
             if flags.dashpots {
-                carry.dashpot = energy.dashpot_carry(g.nx, g.nz);
+                carry.dashpot.set(lane, energy.dashpot_carry(g.nx, g.nz));
             }
             if PORE {
-                carry.strain = energy.pore_strain;
-                carry.shear_strain = energy.pore_shear_strain;
+                carry.set_strains(lane, energy.pore_strain, energy.pore_shear_strain);
             }
-            add_to_block(block, &energy, self.sums, k, self.rest.len());
+            self.sums.add(k, &energy);
         }
         let r = g.resultants_split(normal, shear, moment_shear, a.radius, b.radius);
         write_halves(&mut self.out[2 * k..2 * k + 2], r);
@@ -318,7 +309,6 @@ impl BondChunk<'_> {
         input: &PairInputs,
         k: usize,
         flags: BondFlags,
-        block: &mut PairSums,
     ) -> bool {
         let r = k..k + 4;
         let Some(four) = four_bonds::<FRICTION, CONTACT_DASHPOT, PORE_DASHPOT, ROT, ENERGY>(
@@ -327,7 +317,7 @@ impl BondChunk<'_> {
             &self.rest[r.clone()],
             &self.state[r.clone()],
             &self.contact_shear[r.clone()],
-            &self.carry[r.clone()],
+            &self.carry[k / 4],
             if self.strength.is_empty() {
                 &[]
             } else {
@@ -337,27 +327,26 @@ impl BondChunk<'_> {
         ) else {
             return false;
         };
-        let n = self.rest.len();
         // The group's slices cut once, so that the four lanes' stores need no checks.
         let contact_shear = &mut self.contact_shear[k..k + 4];
-        let carries = &mut self.carry[k..k + 4];
         let out = &mut self.out[2 * k..2 * k + 8];
         for l in 0..4 {
             contact_shear[l] = four.contact_shear[l];
-            if ENERGY {
-                if flags.close {
-                    block.dashpot_after_last += four.dashpot_after_last[l];
-                }
-                let [x, z, shear, strain, shear_strain] = four.carry[l];
-                let carry = &mut carries[l];
-                if flags.dashpots {
-                    carry.dashpot = DashpotCarry { x, z, shear };
-                }
-                carry.strain = strain;
-                carry.shear_strain = shear_strain;
-                add_to_block(block, &four.energy[l], self.sums, k + l, n);
-            }
             write_halves(&mut out[2 * l..2 * l + 2], four.resultants[l]);
+        }
+        if ENERGY {
+            let [x, z, shear, strain, shear_strain] = four.carry;
+            let carry = &mut self.carry[k / 4];
+            if flags.dashpots {
+                x.store(&mut carry.dashpot.x);
+                z.store(&mut carry.dashpot.z);
+                shear.store(&mut carry.dashpot.shear);
+            }
+            strain.store(&mut carry.strain);
+            shear_strain.store(&mut carry.shear_strain);
+            let after_last = flags.close.then_some(four.dashpot_after_last);
+            four.energy.add_to(avx, &mut self.sums.lanes, after_last);
+            self.sums.close(k + 4);
         }
         true
     }

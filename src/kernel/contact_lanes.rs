@@ -9,12 +9,13 @@
 //! `tests/determinism.rs` compares models run with these lanes against the scalar code alone,
 //! every bit of the state and the ledger.
 
-use super::energy::{DashpotCarry, PairEnergy};
+use super::energy::half_compliance;
 use super::lanes::{Avx, F4, M4};
+use super::ledger_lanes::{DashpotCarries, PairLanes};
 use super::material::ContactConstants;
 use super::packing::{Kinematics, PairInputs};
 
-/// [`PairEnergy`] of four pairs.
+/// [`PairEnergy`](super::energy::PairEnergy) of four pairs.
 #[derive(Clone, Copy)]
 pub(super) struct Energy4 {
     pub(super) element_strain: F4,
@@ -65,30 +66,19 @@ impl Energy4 {
         self.dashpot_before = on.select(self.dashpot_before + before, self.dashpot_before);
     }
 
-    /// The four pairs' shares.
+    /// Adds the four pairs' shares to their lanes of a block's running sums (`PairLanes::add`
+    /// lane by lane, the same bits), with the work of their carried dashpots over the half step
+    /// after the last step where it was closed.
     #[inline(always)]
-    pub(super) fn lanes(&self) -> [PairEnergy; 4] {
-        let (element_strain, pore_strain, dashpot_before) = (
-            self.element_strain.to_array(),
-            self.pore_strain.to_array(),
-            self.dashpot_before.to_array(),
-        );
-        let (normal, shear, friction, s) = (
-            self.dashpot_normal_force.to_array(),
-            self.dashpot_shear_force.to_array(),
-            self.friction.to_array(),
-            self.pore_shear_strain.to_array(),
-        );
-        std::array::from_fn(|l| PairEnergy {
-            element_strain: element_strain[l],
-            pore_strain: pore_strain[l],
-            dashpot_before: dashpot_before[l],
-            dashpot_normal_force: normal[l],
-            dashpot_shear_force: shear[l],
-            friction: friction[l],
-            released: 0.0,
-            pore_shear_strain: s[l],
-        })
+    pub(super) fn add_to(&self, avx: Avx, sums: &mut PairLanes, after_last: Option<F4>) {
+        let add = |lanes: &mut [f64; 4], v: F4| (avx.load(lanes) + v).store(lanes);
+        add(&mut sums.element_strain, self.element_strain);
+        add(&mut sums.pore_strain, self.pore_strain);
+        add(&mut sums.dashpot_before, self.dashpot_before);
+        add(&mut sums.friction, self.friction);
+        if let Some(work) = after_last {
+            add(&mut sums.dashpot_after_last, work);
+        }
     }
 }
 
@@ -213,11 +203,11 @@ pub struct FourContacts {
     /// The shear histories f_es after the step.
     pub history: [f64; 4],
     /// The pairs' shares of the ledger (`ENERGY` only).
-    pub energy: [PairEnergy; 4],
-    /// The dashpot forces to carry (`ENERGY` and dashpots only).
-    pub carry: [DashpotCarry; 4],
+    pub(super) energy: Energy4,
+    /// The dashpot forces to carry, [x, z, shear] (`ENERGY` and dashpots only).
+    pub(super) carry: [F4; 3],
     /// The carried dashpots' work over the half step after the last (read when carried).
-    pub dashpot_after_last: [f64; 4],
+    pub(super) dashpot_after_last: F4,
 }
 
 /// The step of contact candidates `i`, `j` (four) with shear histories `history` and dashpot
@@ -236,7 +226,7 @@ pub fn four_contacts<
     i: &[u32],
     j: &[u32],
     history: &[f64],
-    carry: &[DashpotCarry],
+    carry: &DashpotCarries,
     close: bool,
 ) -> Option<FourContacts> {
     let kin = input.kinematics;
@@ -268,30 +258,30 @@ pub fn four_contacts<
         ],
         &mut e,
     );
+    let zero = avx.splat(0.0);
     let dashpot_after_last = if ENERGY && close {
-        let carried = |f: fn(&DashpotCarry) -> f64| avx.lanes(|l| f(&carry[l]));
         g.half_work(
             avx,
-            [carried(|c| c.x), carried(|c| c.z), carried(|c| c.shear)],
+            [
+                avx.load(&carry.x),
+                avx.load(&carry.z),
+                avx.load(&carry.shear),
+            ],
         )
     } else {
-        avx.splat(0.0)
+        zero
     };
     let carry = if ENERGY && DASHPOT {
-        by_pair(g.dashpot_carry(&e)).map(|[x, z, shear]| DashpotCarry { x, z, shear })
+        g.dashpot_carry(&e)
     } else {
-        [DashpotCarry::default(); 4]
+        [zero; 3]
     };
     Some(FourContacts {
         resultants: by_pair(g.resultants(normal, shear, shear, &a, &b)),
         history: history.to_array(),
-        energy: if ENERGY {
-            e.lanes()
-        } else {
-            [PairEnergy::default(); 4]
-        },
+        energy: e,
         carry,
-        dashpot_after_last: dashpot_after_last.to_array(),
+        dashpot_after_last,
     })
 }
 
@@ -308,8 +298,10 @@ pub(super) fn element_contact<const FRICTION: bool, const DASHPOT: bool, const E
     let open = overlap.lt(zero);
     let closed = !open;
     let k_s = avx.splat(c.shear_stiffness);
+    // energy::half_compliance, once for the four
+    let h = avx.splat(half_compliance(c.shear_stiffness));
     if ENERGY && FRICTION && c.shear_stiffness > 0.0 {
-        let lost = half * history * history / k_s + half * history * slip;
+        let lost = history * history * h + half * history * slip;
         let on = open & history.ne(zero);
         e.friction = on.select(e.friction + lost, e.friction);
     }
@@ -338,7 +330,7 @@ pub(super) fn element_contact<const FRICTION: bool, const DASHPOT: bool, const E
     let cap = limit.copysign(trial); // (2.2.11b)
     if ENERGY && c.shear_stiffness > 0.0 {
         // energy::sliding_loss
-        let lost = half * (history + cap) * (trial - cap) / k_s;
+        let lost = (history + cap) * (trial - cap) * h;
         e.friction = sliding.select(e.friction + lost, e.friction);
     }
     let elastic_shear = sliding.select(cap, trial);
@@ -355,11 +347,7 @@ pub(super) fn element_contact<const FRICTION: bool, const DASHPOT: bool, const E
     };
     if ENERGY {
         // energy::spring_energy
-        let strain = if c.shear_stiffness > 0.0 {
-            half * elastic_shear * elastic_shear / k_s
-        } else {
-            zero
-        };
+        let strain = elastic_shear * elastic_shear * h;
         e.element_strain = closed.select(e.element_strain + strain, e.element_strain);
     }
     (

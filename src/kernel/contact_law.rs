@@ -12,7 +12,7 @@
 //! does not restore); we keep (2.2.4b) and apply the restoring sign. See README.md, "Where we
 //! depart from the paper".
 
-use super::energy::{PairEnergy, sliding_loss, spring_energy};
+use super::energy::{PairEnergy, half_compliance, sliding_loss, spring_energy};
 use super::material::ContactConstants;
 
 /// Distance, direction and the relative displacement increments of one pair, computed once and
@@ -114,8 +114,9 @@ pub fn element_contact<const FRICTION: bool, const DASHPOT: bool, const ENERGY: 
         if ENERGY && FRICTION && *shear_history != 0.0 && constants.shear_stiffness > 0.0 {
             // it held f_es^2/(2 k_es) at the step before, and its force there worked over the
             // half step after it (-f_es * slip / 2, the leapfrog's trapezoid): both are lost
-            energy.friction += spring_energy(*shear_history, constants.shear_stiffness)
-                + 0.5 * *shear_history * geometry.slip;
+            let h = half_compliance(constants.shear_stiffness);
+            energy.friction +=
+                spring_energy(*shear_history, h) + 0.5 * *shear_history * geometry.slip;
         }
         *shear_history = 0.0;
         return (0.0, 0.0);
@@ -140,12 +141,8 @@ pub fn element_contact<const FRICTION: bool, const DASHPOT: bool, const ENERGY: 
     let limit = constants.friction * elastic_normal;
     let shear = if elastic_shear.abs() > limit {
         if ENERGY {
-            energy.friction += sliding_loss(
-                *shear_history,
-                elastic_shear,
-                limit,
-                constants.shear_stiffness,
-            );
+            let h = half_compliance(constants.shear_stiffness);
+            energy.friction += sliding_loss(*shear_history, elastic_shear, limit, h);
         }
         elastic_shear = limit.copysign(elastic_shear); // (2.2.11b)
         elastic_shear // (2.2.11c): no dashpot while sliding
@@ -159,7 +156,8 @@ pub fn element_contact<const FRICTION: bool, const DASHPOT: bool, const ENERGY: 
         elastic_shear
     };
     if ENERGY {
-        energy.element_strain += spring_energy(elastic_shear, constants.shear_stiffness);
+        let h = half_compliance(constants.shear_stiffness);
+        energy.element_strain += spring_energy(elastic_shear, h);
     }
     *shear_history = elastic_shear;
     (normal, shear)

@@ -27,9 +27,11 @@
 //!
 //! Balance: (kinetic + strain) - (initial + work in - dissipated), reported absolute and relative
 //! to the largest of the energies involved. The passes add their pairs and elements up in blocks
-//! of [`BLOCK`] in index order, while they compute them, and the ledger adds the blocks up in
-//! order: the same bits for any thread count, and nothing per pair written to memory but what
-//! the next step needs ([`BondCarry`], [`DashpotCarry`]).
+//! of [`BLOCK`], while they compute them, and the ledger adds the blocks up in order: the same
+//! bits for any thread count, and nothing per pair written to memory but what the next step
+//! needs ([`BondCarry`], [`DashpotCarry`]). A block of pairs is summed in four lanes, pair k in
+//! lane k % 4, and its lanes added (l0 + l1) + (l2 + l3) (`ledger_lanes.rs`); a block of
+//! elements in index order.
 
 /// One pair's share of the ledger in one step, added up in the pass that computes the pair
 /// (into its block's [`PairSums`]); never stored per pair.
@@ -110,21 +112,9 @@ pub struct BondCarry {
     pub shear_strain: f64,
 }
 
-impl BondCarry {
-    /// A spring whose last step is not known.
-    pub const UNKNOWN: BondCarry = BondCarry {
-        dashpot: DashpotCarry {
-            x: 0.0,
-            z: 0.0,
-            shear: 0.0,
-        },
-        strain: f64::NAN,
-        shear_strain: f64::NAN,
-    };
-}
-
 /// Pairs per block of the ledger's sums: a pass adds its pairs (elements) up block by block,
-/// in index order, and the ledger adds the blocks up in order. A rayon task takes whole
+/// the pairs in four lanes and the elements in index order, and the ledger adds the blocks up
+/// in order. A rayon task takes whole
 /// blocks, so the sums are the same bits for any thread count.
 pub const BLOCK: usize = 256;
 
@@ -145,40 +135,33 @@ pub struct PairSums {
     pub released: f64,
 }
 
-impl PairSums {
-    /// Adds one pair's share.
-    #[inline(always)]
-    pub fn add(&mut self, e: &PairEnergy) {
-        self.element_strain += e.element_strain;
-        self.pore_strain += e.pore_strain;
-        self.dashpot_before += e.dashpot_before;
-        self.friction += e.friction;
-        self.released += e.released;
-    }
-}
-
-/// f^2/(2k), the energy of a spring of stiffness k carrying f (0 for k = 0).
+/// 1/(2k), what [`spring_energy`] and [`sliding_loss`] take for a spring of stiffness k (0 for
+/// k = 0: no spring, no energy). Computed once per contact constants and multiplied by, in
+/// place of a division for every pair.
 #[inline(always)]
-pub fn spring_energy(force: f64, stiffness: f64) -> f64 {
+pub fn half_compliance(stiffness: f64) -> f64 {
     if stiffness > 0.0 {
-        0.5 * force * force / stiffness
+        0.5 / stiffness
     } else {
         0.0
     }
+}
+
+/// f^2/(2k), the energy of a spring of stiffness k carrying f, from 1/(2k)
+/// ([`half_compliance`]).
+#[inline(always)]
+pub fn spring_energy(force: f64, half_compliance: f64) -> f64 {
+    force * force * half_compliance
 }
 
 /// What a capped shear spring dissipates: it held `old` and would now hold `trial` but holds
 /// `limit` (>= 0). Over the step the force went from `old` to the cap while the spring
 /// stretched by (trial - old)/k: its work, (old + cap)/2 times that stretch, minus the change
-/// of its stored energy.
+/// of its stored energy; from 1/(2k) ([`half_compliance`]).
 #[inline(always)]
-pub fn sliding_loss(old: f64, trial: f64, limit: f64, stiffness: f64) -> f64 {
-    if stiffness > 0.0 {
-        let cap = limit.copysign(trial);
-        0.5 * (old + cap) * (trial - cap) / stiffness
-    } else {
-        0.0
-    }
+pub fn sliding_loss(old: f64, trial: f64, limit: f64, half_compliance: f64) -> f64 {
+    let cap = limit.copysign(trial);
+    (old + cap) * (trial - cap) * half_compliance
 }
 
 /// One element's share of the ledger in one step.
@@ -318,8 +301,8 @@ impl EnergyLedger {
         }
     }
 
-    /// Records step n from the block sums of its pairs and elements (each in index order; the
-    /// blocks are added in order).
+    /// Records step n from the block sums of its pairs and elements (the blocks added in
+    /// order).
     ///
     /// A force acting at step k does work over half of the step before and half of the step
     /// after (the trapezoidal rule). Between the first step n0 and the latest n the flows are
@@ -410,8 +393,12 @@ mod tests {
     fn sliding_loss_is_the_work_minus_the_stored_change() {
         // k = 2, from 4 to a trial of 10 capped at 6: stretch 3, work (4 + 6)/2*3 = 15,
         // stored 36/4 - 16/4 = 5, lost 10.
-        assert_eq!(sliding_loss(4.0, 10.0, 6.0, 2.0), 10.0);
-        assert_eq!(sliding_loss(-4.0, -10.0, 6.0, 2.0), 10.0);
+        let h = half_compliance(2.0);
+        assert_eq!(sliding_loss(4.0, 10.0, 6.0, h), 10.0);
+        assert_eq!(sliding_loss(-4.0, -10.0, 6.0, h), 10.0);
+        // 6^2/(2*2) and nothing for a spring that is not there
+        assert_eq!(spring_energy(6.0, h), 9.0);
+        assert_eq!(half_compliance(0.0), 0.0);
     }
 
     #[test]

@@ -24,6 +24,7 @@ pub mod isa;
 #[cfg(target_arch = "x86_64")]
 pub mod lanes;
 pub mod lattice;
+pub mod ledger_lanes;
 pub mod material;
 pub mod neighbours;
 pub mod packing;

@@ -12,10 +12,11 @@ use rayon::prelude::*;
 #[cfg(target_arch = "x86_64")]
 use super::contact_lanes::four_contacts;
 use super::contact_law::{PairGeometry, element_contact};
-use super::energy::{BLOCK, DashpotCarry, PairEnergy, PairSums};
+use super::energy::{BLOCK, PairEnergy, PairSums};
 use super::isa::Isa;
 #[cfg(target_arch = "x86_64")]
 use super::lanes::Avx;
+use super::ledger_lanes::{BlockSums, DashpotCarries};
 use super::neighbours::ContactList;
 use super::packing::{Kinematics, PairInputs};
 use super::tasks::{MIN_PAIRS_PER_TASK, chunk_len};
@@ -32,22 +33,6 @@ macro_rules! dispatch {
     };
 }
 pub(crate) use dispatch;
-
-/// Adds a finished pair's share to its block's sum, and stores the sum at the block's end
-/// (`local` counts the pairs of a chunk, which starts on a block boundary; `n` is its length).
-#[inline(always)]
-pub(super) fn add_to_block(
-    block: &mut PairSums,
-    e: &PairEnergy,
-    sums: &mut [PairSums],
-    local: usize,
-    n: usize,
-) {
-    block.add(e);
-    if (local + 1).is_multiple_of(BLOCK) || local + 1 == n {
-        sums[local / BLOCK] = std::mem::take(block);
-    }
-}
 
 /// Writes a pair's resultants [FX_i, FZ_i, M_i, M_j] as its two half-slots: [FX, FZ, M] on i
 /// and on j (Newton's third law: the force on j is exactly the negated force on i).
@@ -75,7 +60,7 @@ pub fn contact_pass<
     input: &PairInputs,
     contacts: &mut ContactList,
     out: &mut [[f64; 3]],
-    carry: &mut [DashpotCarry],
+    carry: &mut [DashpotCarries],
     sums: &mut [PairSums],
 ) -> u32 {
     let ContactList {
@@ -92,7 +77,7 @@ pub fn contact_pass<
         cj.par_chunks(c),
         shear_force.par_chunks_mut(c),
         out.par_chunks_mut(2 * c),
-        carry.par_chunks_mut(c),
+        carry.par_chunks_mut(c / 4),
         sums.par_chunks_mut(c / BLOCK),
     )
         .into_par_iter()
@@ -103,8 +88,8 @@ pub fn contact_pass<
                 j: &j[..n],
                 history: &mut history[..n],
                 out: &mut out[..2 * n],
-                carry: &mut carry[..n],
-                sums,
+                carry: &mut carry[..n.div_ceil(4)],
+                sums: BlockSums::new(sums, n),
             };
             input.isa.run(
                 #[inline(always)]
@@ -121,14 +106,15 @@ pub fn contact_pass<
         .sum()
 }
 
-/// One rayon task's contact candidates, every slice of the chunk's length (`out` twice it).
+/// One rayon task's contact candidates, every slice of the chunk's length (`out` twice it,
+/// `carry` a group per four).
 struct ContactChunk<'s> {
     i: &'s [u32],
     j: &'s [u32],
     history: &'s mut [f64],
     out: &'s mut [[f64; 3]],
-    carry: &'s mut [DashpotCarry],
-    sums: &'s mut [PairSums],
+    carry: &'s mut [DashpotCarries],
+    sums: BlockSums<'s>,
 }
 
 impl ContactChunk<'_> {
@@ -146,27 +132,22 @@ impl ContactChunk<'_> {
         close: bool,
         #[cfg(target_arch = "x86_64")] lanes: Option<Avx>,
     ) -> u32 {
-        let mut block = PairSums::default();
         let (n, mut k, mut in_lanes) = (self.i.len(), 0, 0);
         #[cfg(target_arch = "x86_64")]
         if let Some(avx) = lanes {
             while k + 4 <= n {
-                if self.four::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(
-                    avx, input, k, close, &mut block,
-                ) {
+                if self.four::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(avx, input, k, close) {
                     in_lanes += 4;
                 } else {
                     for k in k..k + 4 {
-                        self.one::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(
-                            input, k, close, &mut block,
-                        );
+                        self.one::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(input, k, close);
                     }
                 }
                 k += 4;
             }
         }
         for k in k..n {
-            self.one::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(input, k, close, &mut block);
+            self.one::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(input, k, close);
         }
         in_lanes
     }
@@ -183,17 +164,17 @@ impl ContactChunk<'_> {
         input: &PairInputs,
         k: usize,
         close: bool,
-        block: &mut PairSums,
     ) {
         let kin = input.kinematics;
         let (a, b) = (&kin[self.i[k] as usize], &kin[self.j[k] as usize]);
         let g = geometry::<ROT>(a, b);
         let table = a.division as usize * input.divisions + b.division as usize;
         let mut energy = PairEnergy::default();
-        let carry = &mut self.carry[k];
+        let (carry, lane) = (&mut self.carry[k / 4], k % 4);
         if close {
             let turn = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
-            block.dashpot_after_last += carry.half_work(a.dx - b.dx, a.dz - b.dz, turn);
+            let work = carry.get(lane).half_work(a.dx - b.dx, a.dz - b.dz, turn);
+            self.sums.add_after_last(k, work);
         }
         let (normal, shear) = element_contact::<FRICTION, CONTACT_DASHPOT, ENERGY>(
             &g,
@@ -205,9 +186,9 @@ impl ContactChunk<'_> {
         );
         if ENERGY {
             if CONTACT_DASHPOT {
-                *carry = energy.dashpot_carry(g.nx, g.nz);
+                carry.set(lane, energy.dashpot_carry(g.nx, g.nz));
             }
-            add_to_block(block, &energy, self.sums, k, self.i.len());
+            self.sums.add(k, &energy);
         }
         let r = g.resultants(normal, shear, a.radius, b.radius);
         write_halves(&mut self.out[2 * k..2 * k + 2], r);
@@ -228,7 +209,6 @@ impl ContactChunk<'_> {
         input: &PairInputs,
         k: usize,
         close: bool,
-        block: &mut PairSums,
     ) -> bool {
         let r = k..k + 4;
         let Some(four) = four_contacts::<FRICTION, CONTACT_DASHPOT, ROT, ENERGY>(
@@ -236,29 +216,30 @@ impl ContactChunk<'_> {
             input,
             &self.i[r.clone()],
             &self.j[r.clone()],
-            &self.history[r.clone()],
-            &self.carry[r],
+            &self.history[r],
+            &self.carry[k / 4],
             close,
         ) else {
             return false;
         };
-        let n = self.i.len();
         // The group's slices cut once, so that the four lanes' stores need no checks.
         let history = &mut self.history[k..k + 4];
-        let carries = &mut self.carry[k..k + 4];
         let out = &mut self.out[2 * k..2 * k + 8];
         for l in 0..4 {
             history[l] = four.history[l];
-            if ENERGY {
-                if close {
-                    block.dashpot_after_last += four.dashpot_after_last[l];
-                }
-                if CONTACT_DASHPOT {
-                    carries[l] = four.carry[l];
-                }
-                add_to_block(block, &four.energy[l], self.sums, k + l, n);
-            }
             write_halves(&mut out[2 * l..2 * l + 2], four.resultants[l]);
+        }
+        if ENERGY {
+            if CONTACT_DASHPOT {
+                let [x, z, shear] = four.carry;
+                let carry = &mut self.carry[k / 4];
+                x.store(&mut carry.x);
+                z.store(&mut carry.z);
+                shear.store(&mut carry.shear);
+            }
+            let after_last = close.then_some(four.dashpot_after_last);
+            four.energy.add_to(avx, &mut self.sums.lanes, after_last);
+            self.sums.close(k + 4);
         }
         true
     }

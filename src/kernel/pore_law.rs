@@ -16,7 +16,7 @@
 //! element contact (2.4.2). Never tension.
 
 use super::contact_law::PairGeometry;
-use super::energy::{PairEnergy, sliding_loss, spring_energy};
+use super::energy::{PairEnergy, half_compliance, sliding_loss, spring_energy};
 use super::material::{Material, PoreShear};
 
 /// The state of a pore spring (paper 2.4.2).
@@ -283,7 +283,7 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
                 let (over_the_step, normal_before) = over_the_step();
                 let compressed = elastic_normal > 0.0;
                 let after = if compressed { normal_strain } else { 0.0 }
-                    + spring_energy(tau_c, constants.shear_stiffness);
+                    + spring_energy(tau_c, half_compliance(constants.shear_stiffness));
                 // the cracked spring's forces at step n, over the half step before it: its
                 // normal spring (when compressed) and tau_c against the shear displacement
                 let ds = if known { strain.s - previous_s } else { 0.0 };
@@ -330,8 +330,9 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
         if ENERGY && *cracked_shear != 0.0 && constants.shear_stiffness > 0.0 {
             // as an element contact that opens: its held strain and its last force's work over
             // the half step after it are lost
-            energy.friction += spring_energy(*cracked_shear, constants.shear_stiffness)
-                + 0.5 * *cracked_shear * geometry.slip;
+            let h = half_compliance(constants.shear_stiffness);
+            energy.friction +=
+                spring_energy(*cracked_shear, h) + 0.5 * *cracked_shear * geometry.slip;
         }
         *cracked_shear = 0.0;
         return PoreResponse {
@@ -346,19 +347,15 @@ pub fn pore_spring<const DASHPOT: bool, const ENERGY: bool>(
     let sliding = elastic_shear.abs() > limit;
     if sliding {
         if ENERGY {
-            energy.friction += sliding_loss(
-                *cracked_shear,
-                elastic_shear,
-                limit,
-                constants.shear_stiffness,
-            );
+            let h = half_compliance(constants.shear_stiffness);
+            energy.friction += sliding_loss(*cracked_shear, elastic_shear, limit, h);
         }
         elastic_shear = limit.copysign(elastic_shear);
     }
     *cracked_shear = elastic_shear;
     if ENERGY {
-        energy.pore_strain +=
-            normal_strain + spring_energy(elastic_shear, constants.shear_stiffness);
+        let h = half_compliance(constants.shear_stiffness);
+        energy.pore_strain += normal_strain + spring_energy(elastic_shear, h);
     }
     let (normal, shear) = if DASHPOT {
         let shear_dashpot = if sliding {

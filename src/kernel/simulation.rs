@@ -9,10 +9,11 @@ use super::bond_pass::bond_pass;
 use super::effects::Effects;
 use super::element_pass::{ElementInputs, element_pass};
 use super::elements::ElementSet;
-use super::energy::{BLOCK, BondCarry, DashpotCarry, ElementEnergy, EnergyLedger, PairSums};
+use super::energy::{BLOCK, DashpotCarry, ElementEnergy, EnergyLedger, PairSums};
 pub use super::error::KernelError;
 use super::integrators::Integrator;
 use super::isa::Isa;
+use super::ledger_lanes::{BondCarries, DashpotCarries, resize_groups};
 use super::material::{ContactConstants, Material};
 use super::neighbours::{ContactList, Neighbours};
 use super::packing::{BondRest, Kinematics, pack_bonds, pack_kinematics};
@@ -146,9 +147,10 @@ pub struct Simulation {
     pore_table: Vec<PoreConstants>,
     needs_rebuild: bool,
     events: Vec<BreakEvent>,
-    /// The ledger's carries from one step to the next (`energy.rs`).
-    bond_carry: Vec<BondCarry>,
-    contact_carry: Vec<DashpotCarry>,
+    /// The ledger's carries from one step to the next (`energy.rs`), a group per four pairs
+    /// (`ledger_lanes.rs`).
+    bond_carry: Vec<BondCarries>,
+    contact_carry: Vec<DashpotCarries>,
     /// What the last step's passes left in the carries.
     carried: Carried,
     /// The ledger's block sums: the pore springs', the contacts', and one for the carries
@@ -501,8 +503,8 @@ impl Simulation {
         let (bond_out, contact_out) = self.pair_force.split_at_mut(2 * nb);
         // Sized always, so that the passes zip evenly; written only by the ledger's passes. A
         // pore spring set since the last step has no known strain.
-        self.bond_carry.resize(nb, BondCarry::UNKNOWN);
-        self.contact_carry.resize(nc, DashpotCarry::default());
+        resize_groups(&mut self.bond_carry, nb);
+        resize_groups(&mut self.contact_carry, nc);
         let (bb, cb) = (nb.div_ceil(BLOCK), nc.div_ceil(BLOCK));
         self.pair_sums.resize(bb + cb + 1, PairSums::default());
         self.element_sums.resize(
@@ -633,14 +635,19 @@ impl Simulation {
         };
         let mut sum = 0.0;
         if bonds {
-            for (carry, bond) in self.bond_carry.iter().zip(&self.bond_rest) {
-                sum += work(&carry.dashpot, bond.i as usize, bond.j as usize);
+            for (k, bond) in self.bond_rest.iter().enumerate() {
+                let carry = self.bond_carry[k / 4].dashpot.get(k % 4);
+                sum += work(&carry, bond.i as usize, bond.j as usize);
             }
         }
         if contacts {
             let c = &self.neighbours.contacts;
-            for ((carry, &i), &j) in self.contact_carry.iter().zip(&c.i).zip(&c.j) {
-                sum += work(carry, i as usize, j as usize);
+            for (k, (&i, &j)) in c.i.iter().zip(&c.j).enumerate() {
+                sum += work(
+                    &self.contact_carry[k / 4].get(k % 4),
+                    i as usize,
+                    j as usize,
+                );
             }
         }
         sum
