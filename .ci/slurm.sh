@@ -6,6 +6,7 @@
 #   .ci/slurm.sh start DIR      writes DIR/slurm.conf, starts munged, slurmctld, slurmd; waits
 #                               until the node is idle; prints `export SLURM_CONF=DIR/slurm.conf`
 #   .ci/slurm.sh stop DIR       stops the daemons it started, by PID
+#   .ci/slurm.sh remove DIR     removes a stopped Slurm's DIR
 set -euo pipefail
 
 sudo=""
@@ -104,8 +105,12 @@ stop)
     sleep 0.1
   done
   ;;
+remove)
+  # a stopped Slurm's directory (the daemons wrote part of it as root)
+  $sudo rm -rf "$(realpath -m "$2")"
+  ;;
 *)
-  echo "usage: $0 install | start DIR | stop DIR" >&2
+  echo "usage: $0 install | start DIR | stop DIR | remove DIR" >&2
   exit 2
   ;;
 esac

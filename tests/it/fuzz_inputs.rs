@@ -321,7 +321,7 @@ fn consume(name: &str, batch: RecordBatch, all: &[Table]) -> Result<(), String> 
 }
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("edem-fuzz-{}", std::process::id()));
+    let dir = crate::support::temp_dir("fuzz");
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }

@@ -4,9 +4,50 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::Once;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 static COUNTER: AtomicU32 = AtomicU32::new(0);
+
+/// A directory of this test process under the system's temporary directory,
+/// `edem-test-{pid}-{name}`. The projects that statics hold (the shared runs) are never
+/// dropped, so the first call also removes what test processes that have ended left there.
+pub fn temp_dir(name: &str) -> PathBuf {
+    remove_ended();
+    std::env::temp_dir().join(format!("edem-test-{}-{name}", std::process::id()))
+}
+
+/// Removes every `edem-test-{pid}-...` whose process is gone (where the system says which
+/// processes live: Linux's /proc; elsewhere nothing is removed).
+fn remove_ended() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| remove_ended_in(&std::env::temp_dir()));
+}
+
+/// [`remove_ended`] in `dir`.
+pub fn remove_ended_in(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let pid = name
+            .to_str()
+            .and_then(|n| n.strip_prefix("edem-test-"))
+            .and_then(|rest| rest.split('-').next())
+            .and_then(|p| p.parse::<u32>().ok());
+        if let Some(pid) = pid
+            && pid != std::process::id()
+            && has_ended(pid)
+        {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
+fn has_ended(pid: u32) -> bool {
+    cfg!(target_os = "linux") && !Path::new(&format!("/proc/{pid}")).exists()
+}
 
 pub struct Project {
     pub dir: PathBuf,
@@ -47,7 +88,7 @@ impl Run {
 impl Project {
     pub fn new(name: &str) -> Project {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!("edem-test-{name}-{}-{n}", std::process::id()));
+        let dir = temp_dir(&format!("{name}-{n}"));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(dir.join("pipelines")).unwrap();
         Project { dir }
@@ -157,7 +198,7 @@ pub fn paper_cache() -> PathBuf {
     static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     DIR.get_or_init(|| {
         if std::env::var_os("EDEM_TEST_FRESH").is_some() {
-            std::env::temp_dir().join(format!("edem-test-paper-cache-{}", std::process::id()))
+            temp_dir("paper-cache")
         } else {
             Path::new(env!("CARGO_TARGET_TMPDIR")).join("paper-cache")
         }
@@ -267,4 +308,22 @@ pub fn stage_dir(stage: &str) -> String {
         }
         None => stage.to_string(),
     }
+}
+
+/// Of three directories, only the one named for a process that has ended goes (Linux; pid
+/// 4,000,000,000 is above any pid_max, so no process has it).
+#[test]
+#[cfg(target_os = "linux")]
+fn the_directories_of_ended_test_processes_are_removed_and_no_others() {
+    let root = temp_dir("sweep");
+    let ours = root.join(format!("edem-test-{}-a", std::process::id()));
+    let ended = root.join("edem-test-4000000000-b-3");
+    let other = root.join("edem-other-4000000000");
+    for d in [&ours, &ended, &other] {
+        std::fs::create_dir_all(d.join("inside")).unwrap();
+    }
+    remove_ended_in(&root);
+    assert!(ours.exists() && other.exists());
+    assert!(!ended.exists());
+    std::fs::remove_dir_all(&root).unwrap();
 }
