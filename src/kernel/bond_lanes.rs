@@ -17,7 +17,7 @@ use super::packing::{BondRest, PairInputs};
 use super::pore_law::{EIGHTHS, PoreConstants, PoreState, SERIES, bond_turn};
 use super::strength::StrengthScale;
 
-/// What four pairs' step computed, [l] for pair l: to be written by the caller.
+/// What four pairs' step computed, `[l]` for pair l: to be written by the caller.
 pub struct Four {
     /// [FX_i, FZ_i, M_i, M_j] (see `PairGeometry::resultants_split`).
     pub resultants: [[f64; 4]; 4],
@@ -26,7 +26,7 @@ pub struct Four {
     /// The pairs' shares of the ledger (`ENERGY` only).
     pub(super) energy: Energy4,
     /// The carries the next step reads (`ENERGY` only): dashpot forces (x, z, shear), strain,
-    /// shear strain (see [`BondCarry`](super::energy::BondCarry)).
+    /// shear strain (see [`BondCarries`]).
     pub(super) carry: [F4; 5],
     /// The carried dashpots' work over the half step after the last (read when carried).
     pub(super) dashpot_after_last: F4,

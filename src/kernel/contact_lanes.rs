@@ -196,7 +196,7 @@ impl Geometry4 {
     }
 }
 
-/// What four contact candidates' step computed, [l] for pair l: to be written by the caller.
+/// What four contact candidates' step computed, `[l]` for pair l: to be written by the caller.
 pub struct FourContacts {
     /// [FX_i, FZ_i, M_i, M_j] (see `PairGeometry::resultants`).
     pub resultants: [[f64; 4]; 4],

@@ -29,7 +29,7 @@
 //! to the largest of the energies involved. The passes add their pairs and elements up in blocks
 //! of [`BLOCK`], while they compute them, and the ledger adds the blocks up in order: the same
 //! bits for any thread count, and nothing per pair written to memory but what the next step
-//! needs ([`BondCarry`], [`DashpotCarry`]). A block of pairs is summed in four lanes, pair k in
+//! needs ([`DashpotCarry`], and a pore spring's strains: `ledger_lanes::BondCarries`). A block of pairs is summed in four lanes, pair k in
 //! lane k % 4, and its lanes added (l0 + l1) + (l2 + l3) (`ledger_lanes.rs`); a block of
 //! elements in index order.
 
@@ -101,17 +101,6 @@ impl DashpotCarry {
     }
 }
 
-/// What a pore spring carries from one step to the next for the ledger.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct BondCarry {
-    /// Its dashpots.
-    pub dashpot: DashpotCarry,
-    /// Its strain, J (NaN: not known, as for a spring set since).
-    pub strain: f64,
-    /// Its shear displacement s while intact, m.
-    pub shear_strain: f64,
-}
-
 /// Pairs per block of the ledger's sums: a pass adds its pairs (elements) up block by block,
 /// the pairs in four lanes and the elements in index order, and the ledger adds the blocks up
 /// in order. A rayon task takes whole
@@ -136,8 +125,8 @@ pub struct PairSums {
 }
 
 /// 1/(2k), what [`spring_energy`] and [`sliding_loss`] take for a spring of stiffness k (0 for
-/// k = 0: no spring, no energy). Computed once per contact constants and multiplied by, in
-/// place of a division for every pair.
+/// k = 0: no spring, no energy). The lanes compute it once for four pairs and multiply by it,
+/// in place of a division for each.
 #[inline(always)]
 pub fn half_compliance(stiffness: f64) -> f64 {
     if stiffness > 0.0 {

@@ -7,7 +7,7 @@
 //! rayon task takes whole blocks (whole groups) and a block's lanes are added up in one fixed
 //! order, (l0 + l1) + (l2 + l3).
 
-use super::energy::{BLOCK, BondCarry, DashpotCarry, PairEnergy, PairSums};
+use super::energy::{BLOCK, DashpotCarry, PairEnergy, PairSums};
 
 /// A block's running sums, pair k's share in lane k % 4.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -138,28 +138,20 @@ impl DashpotCarries {
     }
 }
 
-/// Four pore springs' carries (see [`BondCarry`]), lane l for spring 4g + l.
+/// What four pore springs carry from one step to the next for the ledger, lane l for spring
+/// 4g + l: their dashpots, and their strains for the energy a crack at the next step releases.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BondCarries {
     /// Their dashpots.
     pub dashpot: DashpotCarries,
-    /// Their strains, J (NaN: not known).
+    /// Their strains, J (NaN: not known, as for a spring set since; never leaves the kernel:
+    /// `pore_law::pore_spring` tests it).
     pub strain: [f64; 4],
     /// Their shear displacements s while intact, m (NaN: not known).
     pub shear_strain: [f64; 4],
 }
 
 impl BondCarries {
-    /// Lane `l`'s carry.
-    #[inline(always)]
-    pub fn get(&self, l: usize) -> BondCarry {
-        BondCarry {
-            dashpot: self.dashpot.get(l),
-            strain: self.strain[l],
-            shear_strain: self.shear_strain[l],
-        }
-    }
-
     /// Sets lane `l`'s strains.
     #[inline(always)]
     pub fn set_strains(&mut self, l: usize, strain: f64, shear_strain: f64) {
