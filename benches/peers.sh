@@ -15,6 +15,7 @@ load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 out=$(cargo bench --quiet --bench scaling -- --cases 2>/dev/null)
 edem=$(grep '^edem ' <<<"$out")
 isa=$(awk '/^isa / {print $2}' <<<"$out")
+trips=$(awk '/^round_trip / {printf "%s%s ns", sep, $2; sep = " before, "} END {print " after"}' <<<"$out")
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 declare -A lammps
 for case in P S; do
@@ -34,3 +35,4 @@ while read -r _ case threads ledger seconds ns peak; do
 done <<<"$edem"
 echo
 echo "nproc $(nproc); load before $load_before, after $load_after; edem-pipe's passes compiled for $isa"
+echo "a cache line's round trip between two threads: $trips (benches/scaling.rs, round_trip_ns: two threads on one shared cache take about 120 ns here, on two cores that share none about 500 ns, and case P on two threads is slower than on one in the second state)"

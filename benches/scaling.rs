@@ -6,6 +6,9 @@
 //! `target/bench/scaling.csv` and the plot `target/bench/scaling.png` (log elements; log cost where it
 //! spans two powers of ten, linear otherwise).
 //!
+//! `--round-trip` prints the time a cache line takes between two threads and back
+//! ([`round_trip_ns`]), which decides what a second thread buys on this VM.
+//!
 //! Each run is a process of its own (this binary again, `--one ROWS COLUMNS THREADS STEPS LEDGER [baseline]`), so
 //! that its peak resident memory (`VmHWM`) is its model's: memory per element is that peak less
 //! the peak of a process that builds nothing, over the elements.
@@ -111,6 +114,9 @@ fn main() {
     if args.iter().any(|a| a == "--cases") {
         return cases();
     }
+    if args.iter().any(|a| a == "--round-trip") {
+        return println!("{:.0} ns", round_trip_ns());
+    }
     let (_, baseline) = child(0, 0, 1, 0, false);
     let mut rows = Vec::new();
     for &(r, c) in SIZES {
@@ -170,9 +176,11 @@ fn main() {
 /// `--cases` (for `benches/peers.sh`): the kernel issue's cases P and S on 1 and 2 threads,
 /// without and with the energy ledger, the median of three runs each, one line per run:
 /// `edem CASE THREADS LEDGER SECONDS NS_PER_ELEMENT_STEP PEAK_BYTES`, after a line `isa NAME`
-/// (the instruction set of the passes).
+/// (the instruction set of the passes), a line `round_trip NS` before the runs and one after
+/// ([`round_trip_ns`]).
 fn cases() {
     println!("isa {}", Isa::best().name());
+    println!("round_trip {:.0}", round_trip_ns());
     for (name, r, c, steps) in [("P", 5, 300, 20_000u64), ("S", 250, 400, 2_000)] {
         for threads in [1, 2] {
             for ledger in [false, true] {
@@ -189,6 +197,38 @@ fn cases() {
             }
         }
     }
+    println!("round_trip {:.0}", round_trip_ns());
+}
+
+/// The time a cache line takes to go from one thread to another and back, ns: two threads
+/// hand a counter to each other 200,000 times. On this 2-vCPU VM it is about 120 ns where the
+/// two vCPUs share a cache and about 500 ns where they do not (the host places them; it
+/// changes from hour to hour), and case P on two threads is 1.3-1.7x faster than on one in the
+/// first state and slower than on one in the second: each step hands the model's state from
+/// one thread to the other several times.
+fn round_trip_ns() -> f64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    const N: u64 = 200_000;
+    let counter = AtomicU64::new(0);
+    let wait_for = |v: u64| {
+        while counter.load(Ordering::Acquire) != v {
+            std::hint::spin_loop();
+        }
+    };
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            for k in 0..N {
+                wait_for(2 * k + 1);
+                counter.store(2 * k + 2, Ordering::Release);
+            }
+        });
+        let clock = Instant::now();
+        for k in 0..N {
+            counter.store(2 * k + 1, Ordering::Release);
+            wait_for(2 * k + 2);
+        }
+        clock.elapsed().as_secs_f64() / N as f64 * 1e9
+    })
 }
 
 fn write(rows: &[Row]) -> Result<(), String> {

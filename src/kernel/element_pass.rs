@@ -10,12 +10,12 @@ use super::element_lanes;
 use super::element_shares::{StepConstants, free_shares};
 use super::elements::{ElementSet, Motion};
 use super::energy::{BLOCK, ElementEnergy};
+use super::gather::GatherList;
 use super::integrators::advance;
 use super::isa::Isa;
 #[cfg(target_arch = "x86_64")]
 use super::lanes::Avx;
-use super::neighbours::GatherList;
-use super::tasks::chunk_len;
+use super::tasks::{MIN_ELEMENTS_PER_TASK, chunk_len};
 
 impl ElementInputs<'_> {
     /// The constants an element's step reads (`element_shares`, `element_lanes`).
@@ -28,10 +28,6 @@ impl ElementInputs<'_> {
         }
     }
 }
-
-/// The least elements per rayon task (see `tasks::chunk_len`, `MIN_PAIRS_PER_TASK`: both
-/// were divided by eight together).
-pub const MIN_ELEMENTS_PER_TASK: usize = 512;
 
 /// What the element pass reads besides the elements.
 pub struct ElementInputs<'a> {
@@ -128,9 +124,8 @@ pub fn element_pass<
                         for (b, start) in (0..n).step_by(BLOCK).enumerate() {
                             let r = start..n.min(start + BLOCK);
                             let at = first + r.start..first + r.end;
-                            gather(
-                                &input.gather.offsets[at.start..at.end + 1],
-                                &input.gather.entries,
+                            input.gather.sum_into(
+                                at.start,
                                 input.pair_force,
                                 &mut force[r.clone()],
                             );
@@ -168,23 +163,6 @@ pub fn element_pass<
             },
         )
         .reduce(|| 0.0, f64::max)
-}
-
-/// (2.2.13): each element's sum over its pairs' half-slots, always in the same order (`offsets`
-/// has one more entry than `out`).
-#[inline(always)]
-fn gather(offsets: &[u32], entries: &[u32], slots: &[[f64; 3]], out: &mut [[f64; 3]]) {
-    let offsets = &offsets[..out.len() + 1];
-    for (l, o) in out.iter_mut().enumerate() {
-        let (mut fx, mut fz, mut moment) = (0.0, 0.0, 0.0);
-        for &half in &entries[offsets[l] as usize..offsets[l + 1] as usize] {
-            let f = &slots[half as usize];
-            fx += f[0];
-            fz += f[1];
-            moment += f[2];
-        }
-        *o = [fx, fz, moment];
-    }
 }
 
 /// Integrates a block (2.3) from its pair resultants; returns the block's share of the ledger
@@ -383,17 +361,14 @@ mod tests {
         let slots: Vec<[f64; 3]> = (0..3_000)
             .map(|_| [1e8 * r(), 1e8 * r(), 1e7 * r()])
             .collect();
-        let mut gather = GatherList {
-            offsets: vec![0],
-            entries: Vec::new(),
-        };
+        let (mut offsets, mut entries) = (vec![0], Vec::new());
         for _ in 0..e.len() {
             for _ in 0..((r() + 1.0) * 3.5) as usize {
-                gather.entries.push(((r() + 1.0) * 1_499.9) as u32);
+                entries.push(((r() + 1.0) * 1_499.9) as u32);
             }
-            gather.offsets.push(gather.entries.len() as u32);
+            offsets.push(entries.len() as u32);
         }
-        (e, slots, gather)
+        (e, slots, GatherList::new(offsets, entries, 3_000))
     }
 
     type Outcome = (ElementSet, Vec<[f64; 3]>, Vec<ElementEnergy>, f64);

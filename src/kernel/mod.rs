@@ -18,6 +18,7 @@ mod element_shares;
 pub mod elements;
 pub mod energy;
 pub mod error;
+pub mod gather;
 pub mod guards;
 pub mod integrators;
 pub mod isa;

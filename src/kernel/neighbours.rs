@@ -18,6 +18,7 @@
 
 use super::cell_grid::candidate_pairs;
 use super::elements::ElementSet;
+use super::gather::GatherList;
 use super::pore_springs::PoreSpringSet;
 
 /// The steps the fastest element should take to cross half the skin, where the skin may grow.
@@ -45,18 +46,6 @@ impl ContactList {
     pub fn is_empty(&self) -> bool {
         self.i.is_empty()
     }
-}
-
-/// Which pair half-slots each element sums, in a fixed order (bonds by index, then contacts by
-/// index). Slot k < bonds is pore spring k; slot bonds + c is contact c. Each slot has two
-/// halves, the force on i and the force on j: an entry is the half-slot `2*slot + side`, side 0
-/// when the element is the pair's i, 1 when it is j.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct GatherList {
-    /// Entries of element e are `entries[offsets[e]..offsets[e + 1]]`.
-    pub offsets: Vec<u32>,
-    /// Half-slot indices.
-    pub entries: Vec<u32>,
 }
 
 /// The neighbour state of a model: contact list, gather list and the skin bookkeeping.
@@ -203,6 +192,7 @@ impl Neighbours {
             entries[fill[j as usize] as usize] = ((slot as u32) << 1) | 1;
             fill[j as usize] += 1;
         }
-        self.gather = GatherList { offsets, entries };
+        let half_slots = 2 * (pores.len() + self.contacts.len());
+        self.gather = GatherList::new(offsets, entries, half_slots);
     }
 }

@@ -9,7 +9,7 @@ use super::isa::Isa;
 use super::material::ContactConstants;
 use super::pore_law::PoreConstants;
 use super::pore_springs::PoreSpringSet;
-use super::tasks::{MIN_PAIRS_PER_TASK, chunk_len};
+use super::tasks::{MIN_ELEMENTS_PER_TASK, chunk_len};
 
 /// What the pair passes read.
 pub struct PairInputs<'a> {
@@ -75,7 +75,7 @@ pub struct Kinematics {
 /// into at most `threads` tasks.
 pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa, threads: usize) {
     out.resize(e.len(), Kinematics::default());
-    let c = chunk_len(e.len(), 4 * MIN_PAIRS_PER_TASK, threads);
+    let c = chunk_len(e.len(), MIN_ELEMENTS_PER_TASK, threads);
     out.par_chunks_mut(c).enumerate().for_each(|(chunk, out)| {
         isa.run(
             #[inline(always)]

@@ -10,6 +10,13 @@ use super::energy::BLOCK;
 /// 1,500 elements) on two threads: 8,192 (one task) 2.9 s, 2,048 2.3 s, 1,024 1.74 s, 512 1.79 s.
 pub const MIN_PAIRS_PER_TASK: usize = 1024;
 
+/// The least elements per rayon task ([`MIN_PAIRS_PER_TASK`]: both were divided by eight
+/// together). The packing of the kinematics splits as the element pass does, so that on two
+/// threads each packs the elements it has just integrated: the state stays in its core's
+/// caches, where one task packing them all read the other thread's half of it across the
+/// cores at every step.
+pub const MIN_ELEMENTS_PER_TASK: usize = 512;
+
 /// Length of the chunks a pass over `n` items splits into: one chunk per thread of `threads`,
 /// at least `min` items each, in whole blocks of the ledger's sums ([`BLOCK`]). Every item is
 /// computed on its own and the sums are taken block by block, so the partition changes no bit
