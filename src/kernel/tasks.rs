@@ -17,13 +17,20 @@ pub const MIN_PAIRS_PER_TASK: usize = 1024;
 /// cores at every step.
 pub const MIN_ELEMENTS_PER_TASK: usize = 512;
 
-/// Length of the chunks a pass over `n` items splits into: one chunk per thread of `threads`,
-/// at least `min` items each, in whole blocks of the ledger's sums ([`BLOCK`]). Every item is
-/// computed on its own and the sums are taken block by block, so the partition changes no bit
-/// of the result, whatever the thread count.
+/// Length of the chunks a pass over `n` items splits into, in whole blocks of the ledger's sums
+/// ([`BLOCK`]) and at least `min` items each: on one thread one chunk; on more, each thread's
+/// share rounded to the nearest block, so that the last chunk may be a short one more, which
+/// the thread free first takes (case P's 2,692 pore springs on two threads: 1,280 + 1,280 + 132,
+/// where rounding up gave 1,536 + 1,156). Every item is computed on its own and the sums are
+/// taken block by block, so the partition changes no bit of the result, whatever the thread
+/// count.
 pub fn chunk_len(n: usize, min: usize, threads: usize) -> usize {
-    let c = min.max(n.div_ceil(threads.max(1))).max(1);
-    c.div_ceil(BLOCK) * BLOCK
+    let least = min.max(1).div_ceil(BLOCK) * BLOCK;
+    if threads <= 1 {
+        return least.max(n.div_ceil(BLOCK) * BLOCK);
+    }
+    let share = n.div_ceil(threads);
+    least.max((share + BLOCK / 2) / BLOCK * BLOCK)
 }
 
 /// How many simulations run side by side, as counted by whoever runs them (the pipeline counts
@@ -57,8 +64,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn chunks_are_whole_blocks_one_per_thread_and_never_below_the_least() {
-        assert_eq!(chunk_len(2692, 1024, 2), 1536);
+    fn chunks_are_whole_blocks_a_threads_share_to_the_nearest_and_never_below_the_least() {
+        assert_eq!(chunk_len(2692, 1024, 2), 1280);
+        assert_eq!(chunk_len(1500, 512, 2), 768);
+        assert_eq!(chunk_len(2600, 256, 1), 2816);
         assert_eq!(chunk_len(2692, 1024, 1), 2816);
         assert_eq!(chunk_len(100, 1024, 2), 1024);
         assert_eq!(chunk_len(100_000, 512, 4), 25_088);
