@@ -35,4 +35,4 @@ while read -r _ case threads ledger seconds ns peak; do
 done <<<"$edem"
 echo
 echo "nproc $(nproc); load before $load_before, after $load_after; edem-pipe's passes compiled for $isa"
-echo "a cache line's round trip between two threads: $trips (benches/scaling.rs, round_trip_ns: two threads on one shared cache take about 120 ns here, on two cores that share none about 500 ns, and case P on two threads is slower than on one in the second state)"
+echo "a cache line's round trip between two threads: $trips (what it decides: round_trip_ns in benches/scaling.rs)"

@@ -72,7 +72,7 @@ pub struct Kinematics {
 }
 
 /// Packs the element arrays into `out` (see [`Kinematics`]), the loop compiled for `isa`, split
-/// into at most `threads` tasks.
+/// into tasks as the element pass is ([`chunk_len`]).
 pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa, threads: usize) {
     out.resize(e.len(), Kinematics::default());
     let c = chunk_len(e.len(), MIN_ELEMENTS_PER_TASK, threads);

@@ -1,5 +1,5 @@
 //! How a pass splits into rayon tasks: whole blocks of the ledger's sums, few enough that waking
-//! a thread pays, and no more than the simulation's share of its pool's threads.
+//! a thread pays, and one per thread of the simulation's share of its pool (and a short rest).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
