@@ -159,6 +159,26 @@ impl BondChunk<'_> {
     ) -> (u32, u32) {
         let (mut broke, mut in_lanes) = (0, 0);
         let n = self.rest.len();
+        // Said once here, so that the compiler drops the checks of the groups' slices below.
+        assert!(
+            [
+                self.state.len(),
+                self.cause.len(),
+                self.at.len(),
+                self.break_normal.len()
+            ]
+            .into_iter()
+            .chain([
+                self.break_shear.len(),
+                self.cracked.len(),
+                self.contact_shear.len()
+            ])
+            .all(|len| len == n)
+                && self.out.len() == 2 * n
+                && self.carry.len() == n.div_ceil(4)
+                && (self.strength.is_empty() || self.strength.len() == n),
+            "a chunk's slices have its length"
+        );
         let mut k = 0;
         #[cfg(target_arch = "x86_64")]
         if let Some(avx) = lanes {
@@ -316,6 +336,7 @@ impl BondChunk<'_> {
             input,
             &self.rest[r.clone()],
             &self.state[r.clone()],
+            &self.cracked[r.clone()],
             &self.contact_shear[r.clone()],
             &self.carry[k / 4],
             if self.strength.is_empty() {
@@ -333,6 +354,9 @@ impl BondChunk<'_> {
         for l in 0..4 {
             contact_shear[l] = four.contact_shear[l];
             write_halves(&mut out[2 * l..2 * l + 2], four.resultants[l]);
+        }
+        if let Some(cracked) = four.cracked_shear {
+            self.cracked[k..k + 4].copy_from_slice(&cracked);
         }
         if ENERGY {
             let [x, z, shear, strain, shear_strain] = four.carry;

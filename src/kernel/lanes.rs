@@ -86,6 +86,14 @@ impl Avx {
         let bits = if v { -1i64 } else { 0 };
         M4(unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(bits)) })
     }
+
+    /// Lane l is `f(l)`.
+    #[inline(always)]
+    pub fn mask_of(self, mut f: impl FnMut(usize) -> bool) -> M4 {
+        let mut bits = |l| if f(l) { -1i64 } else { 0 };
+        let (a, b, c, d) = (bits(0), bits(1), bits(2), bits(3));
+        M4(unsafe { _mm256_castsi256_pd(_mm256_set_epi64x(d, c, b, a)) })
+    }
 }
 
 /// Rows [r_l0, r_l1, r_l2, r_l3] of four records to the four columns, lane l from row l.
@@ -221,6 +229,12 @@ impl M4 {
     pub fn all(self) -> bool {
         unsafe { _mm256_movemask_pd(self.0) == 0b1111 }
     }
+
+    /// Whether some lane is true.
+    #[inline(always)]
+    pub fn any(self) -> bool {
+        unsafe { _mm256_movemask_pd(self.0) != 0 }
+    }
 }
 
 macro_rules! lane_op {
@@ -339,5 +353,9 @@ mod tests {
                 && (lt & avx.mask(true)).select(a, b).to_array()[0] == 1.0
         );
         assert!(!avx.mask(false).all());
+        let odd = avx.mask_of(|l| l % 2 == 1);
+        assert_eq!(odd.select(a, b).to_array()[..3], [3.0, -2.5, 7.0]);
+        assert!(odd.any() && !odd.all() && !avx.mask(false).any());
+        assert!(avx.mask_of(|l| l == 3).any() && !avx.mask_of(|_| false).any());
     }
 }

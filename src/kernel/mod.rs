@@ -30,6 +30,8 @@ pub mod material;
 pub mod neighbours;
 pub mod packing;
 pub mod pair_pass;
+#[cfg(target_arch = "x86_64")]
+mod pore_lanes;
 pub mod pore_law;
 pub mod pore_springs;
 pub mod simulation;

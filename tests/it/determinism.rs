@@ -323,3 +323,54 @@ fn a_skin_grown_for_fast_elements_rebuilds_less_and_moves_the_model_the_same() {
         "and came down as the discs slowed"
     );
 }
+
+/// A bonded lattice sheared under gravity with most of its pore springs cracked before the
+/// first step (every other group of four, and every third spring of the others): the cracked springs
+/// open, close, stick and slide (2.4.2), with dashpots, rotation and the ledger.
+fn cracked_run(isa: Isa) -> (Simulation, u64) {
+    on_threads(1, || {
+        let mut m = Material::paper_table_6_1();
+        m.pore_normal_damping = 1.0e5;
+        m.pore_shear_damping = 1.0e5;
+        m.friction = 0.2;
+        m.cohesion = 1.0e15; // the intact springs hold
+        let (e, mut pores) = sheared_lattice_sized(8, 40, m, 3.0);
+        for k in 0..pores.len() {
+            if (k / 4) % 2 == 0 || k % 3 == 0 {
+                pores.crack(k, BreakCause::Incited, 0);
+            }
+        }
+        let mut c = SceneConfig::new(5e-5, 0.25);
+        c.effects = Effects::ALL;
+        c.energy_ledger = true;
+        let mut sim = Simulation::new(e, pores, vec![m], c).unwrap();
+        sim.set_isa(isa);
+        let in_lanes = (0..1_500).map(|_| sim.step().pairs_in_lanes as u64).sum();
+        (sim, in_lanes)
+    })
+}
+
+#[test]
+fn cracked_pore_springs_go_through_the_lanes_with_the_bits_of_the_scalar_law() {
+    let (base, none) = cracked_run(Isa::Baseline);
+    let (wide, in_lanes) = cracked_run(Isa::Avx2);
+    let p = &base.pore_springs;
+    let cracked = p.len() - p.intact_count();
+    assert!(cracked > p.len() / 2, "{cracked} of {} cracked", p.len());
+    // held shear: cracked springs closed and sticking or sliding; none: open
+    let holding = p.cracked_shear_force.iter().filter(|f| **f != 0.0).count();
+    assert!(holding > 0 && holding < cracked, "{holding} of {cracked}");
+    // nearly every group has a cracked spring, and the lanes take them all
+    let pair_steps = 1_500 * p.len() as u64;
+    assert_eq!(none, 0);
+    assert!(
+        in_lanes >= pair_steps,
+        "{in_lanes} in lanes, of {pair_steps} pore-spring pair-steps"
+    );
+    same_elements(&base.elements, &wide.elements, "cracked");
+    assert_eq!(base.pore_springs, wide.pore_springs);
+    assert_eq!(bits(&base.force.concat()), bits(&wide.force.concat()));
+    let (l, m) = (*base.energy().unwrap(), *wide.energy().unwrap());
+    assert!(l.flows.dashpot > 0.0 && l.flows.friction > 0.0, "{l:?}");
+    assert_eq!(format!("{l:?}"), format!("{m:?}"));
+}
