@@ -15,6 +15,8 @@ pub(super) struct Block<'a> {
     pub(super) sdz: &'a mut [f64],
     pub(super) sdphi: &'a mut [f64],
     pub(super) motion: &'a mut [Motion],
+    /// 1 for a free element, 0 for another (`elements::Motions`).
+    pub(super) free: &'a [u8],
     pub(super) force: &'a [[f64; 3]],
     pub(super) mass: &'a [f64],
     pub(super) inertia: &'a [f64],
@@ -23,6 +25,13 @@ pub(super) struct Block<'a> {
 }
 
 impl<'a> Block<'a> {
+    /// Whether elements `l..l + 4` are all free: their four bytes in one load.
+    #[inline(always)]
+    pub(super) fn four_free(&self, l: usize) -> bool {
+        let bytes: [u8; 4] = self.free[l..l + 4].try_into().expect("four bytes");
+        u32::from_ne_bytes(bytes) == 0x0101_0101
+    }
+
     /// Every slice cut to the block's length, so that a loop's indices below it need no checks.
     #[inline(always)]
     pub(super) fn cut(self) -> Block<'a> {
@@ -38,6 +47,7 @@ impl<'a> Block<'a> {
             sdz: &mut self.sdz[..n],
             sdphi: &mut self.sdphi[..n],
             motion: &mut self.motion[..n],
+            free: &self.free[..n],
             force: &self.force[..n],
             mass: &self.mass[..n],
             inertia: &self.inertia[..n],

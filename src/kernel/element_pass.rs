@@ -87,6 +87,7 @@ pub fn element_pass<
         division: _,
         motion,
     } = elements;
+    let (motion, free) = motion.split_mut();
     let c = chunk_len(x.len(), MIN_ELEMENTS_PER_TASK, input.threads);
     #[cfg(target_arch = "x86_64")]
     let lanes = (input.isa == Isa::Avx2).then(Avx::detect).flatten();
@@ -104,7 +105,7 @@ pub fn element_pass<
         step_dx.par_chunks_mut(c),
         step_dz.par_chunks_mut(c),
         step_dphi.par_chunks_mut(c),
-        motion.par_chunks_mut(c),
+        (motion.par_chunks_mut(c), free.par_chunks(c)),
         force.par_chunks_mut(c),
         sums.par_chunks_mut(c / BLOCK),
     )
@@ -113,7 +114,7 @@ pub fn element_pass<
         .map(
             |(
                 chunk,
-                ((xs, zs, phis), (vxs, vzs, omegas), sdx, sdz, sdphi, motion, force, sums),
+                ((xs, zs, phis), (vxs, vzs, omegas), sdx, sdz, sdphi, (motion, free), force, sums),
             )| {
                 input.isa.run(
                     #[inline(always)]
@@ -140,6 +141,7 @@ pub fn element_pass<
                                 sdz: &mut sdz[r.clone()],
                                 sdphi: &mut sdphi[r.clone()],
                                 motion: &mut motion[r.clone()],
+                                free: &free[r.clone()],
                                 force: &force[r],
                                 mass: &mass[at.clone()],
                                 inertia: &inertia[at.clone()],
@@ -189,7 +191,7 @@ fn advance_block<
     #[cfg(target_arch = "x86_64")]
     if let Some(avx) = lanes {
         while l + 4 <= n {
-            if b.motion[l..l + 4].iter().all(|m| matches!(m, Motion::Free)) {
+            if b.four_free(l) {
                 element_lanes::four::<PAPER, ROT, GRAVITY, DAMPING, ENERGY>(
                     avx,
                     input.constants(),
@@ -242,6 +244,7 @@ fn one<
         sdz,
         sdphi,
         motion,
+        free: _,
         force,
         mass,
         inertia,
@@ -326,7 +329,8 @@ mod tests {
     use crate::kernel::material::Material;
 
     /// 1,037 elements (a last block of 13, a last group of one), most free and some supports
-    /// and anchored elements among them, with random state and pair slots.
+    /// and anchored elements among them, some of them changed after they were added, with
+    /// random state and pair slots.
     fn scene() -> (ElementSet, Vec<[f64; 3]>, GatherList) {
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
         let mut r = move || {
@@ -353,6 +357,15 @@ mod tests {
                 _ => Motion::Free,
             };
             e.push(100.0 * r(), 50.0 * r(), 2.5 + r(), 0, &material, motion);
+        }
+        // changed after the push, as a stage changes its supports: free to prescribed and
+        // back (the lanes read the motions' bytes, the scalar code the motions)
+        for k in 0..e.len() {
+            match k % 46 {
+                11 => e.motion.set(k, Motion::Prescribed { vx: r(), vz: r() }),
+                5 => e.motion.set(k, Motion::Free),
+                _ => {}
+            }
         }
         for k in 0..e.len() {
             (e.phi[k], e.vx[k], e.vz[k], e.omega[k]) = (r(), 10.0 * r(), 10.0 * r(), r());

@@ -78,7 +78,56 @@ pub struct ElementSet {
     /// Division (the paper's NTYPE), an index into the model's materials.
     pub division: Vec<u32>,
     /// How each element moves.
-    pub motion: Vec<Motion>,
+    pub motion: Motions,
+}
+
+/// How each element moves, with a byte per element that says whether it is free: the element
+/// pass reads four elements' bytes in one load to send them through the lanes, where their
+/// 56-byte `Motion`s took a tenth of a large model's memory traffic (cachegrind, case S). Read
+/// it as a slice of [`Motion`]s; change an element's through [`Motions::set`], which keeps its
+/// byte.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Motions {
+    all: Vec<Motion>,
+    free: Vec<u8>,
+}
+
+impl Motions {
+    /// Adds an element's motion.
+    pub fn push(&mut self, motion: Motion) {
+        self.free.push(u8::from(motion == Motion::Free));
+        self.all.push(motion);
+    }
+
+    /// Sets element `index`'s motion.
+    pub fn set(&mut self, index: usize, motion: Motion) {
+        self.free[index] = u8::from(motion == Motion::Free);
+        self.all[index] = motion;
+    }
+
+    /// The motions to change in place, with each element's byte (1 free, 0 not), for the
+    /// element pass: it moves the anchors and never changes a kind of motion.
+    pub(super) fn split_mut(&mut self) -> (&mut [Motion], &[u8]) {
+        (&mut self.all, &self.free)
+    }
+}
+
+impl std::ops::Deref for Motions {
+    type Target = [Motion];
+
+    fn deref(&self) -> &[Motion] {
+        &self.all
+    }
+}
+
+impl FromIterator<Motion> for Motions {
+    fn from_iter<I: IntoIterator<Item = Motion>>(iter: I) -> Motions {
+        let mut m = Motions::default();
+        for motion in iter {
+            m.push(motion);
+        }
+        m
+    }
 }
 
 impl ElementSet {
@@ -126,7 +175,7 @@ impl ElementSet {
         self.vx[index] = vx;
         self.vz[index] = vz;
         if let Motion::Prescribed { .. } = self.motion[index] {
-            self.motion[index] = Motion::Prescribed { vx, vz };
+            self.motion.set(index, Motion::Prescribed { vx, vz });
         }
     }
 
@@ -189,5 +238,32 @@ impl ElementSet {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_elements_byte_follows_its_motion_through_collect_push_and_set() {
+        let anchored = Motion::Anchored(Anchor {
+            x: 1.0,
+            z: 2.0,
+            vx: 0.0,
+            vz: 0.0,
+            stiffness: 1e9,
+            damping: 0.0,
+        });
+        let mut m: Motions = [Motion::Free, Motion::FIXED, anchored]
+            .into_iter()
+            .collect();
+        m.push(Motion::Free);
+        assert_eq!(m.free, [1, 0, 0, 1]);
+        m.set(1, Motion::Free);
+        m.set(3, Motion::Prescribed { vx: 0.5, vz: 0.0 });
+        assert_eq!(m.free, [1, 1, 0, 0]);
+        assert_eq!(m[3], Motion::Prescribed { vx: 0.5, vz: 0.0 });
+        assert_eq!(m.len(), 4);
     }
 }

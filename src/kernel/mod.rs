@@ -41,7 +41,7 @@ pub mod timestep;
 pub mod wave_speeds;
 
 pub use effects::Effects;
-pub use elements::{Anchor, ElementSet, Motion};
+pub use elements::{Anchor, ElementSet, Motion, Motions};
 pub use energy::EnergyLedger;
 pub use guards::{Guard, GuardLimits, GuardTrip};
 pub use integrators::Integrator;

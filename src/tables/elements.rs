@@ -10,7 +10,7 @@
 use arrow_array::RecordBatch;
 
 use super::{Columns, Table, TableBuilder, TableError};
-use crate::kernel::{Anchor, ElementSet, Motion};
+use crate::kernel::{Anchor, ElementSet, Motion, Motions};
 
 /// The unit of each of [`FLOATS`].
 const UNITS: [&str; 18] = [
@@ -137,7 +137,7 @@ pub fn from_batch(batch: &RecordBatch) -> Result<(ElementSet, Vec<String>), Tabl
         mass: next(),
         inertia: next(),
         division,
-        motion,
+        motion: Motions::from_iter(motion),
     };
     Ok((e, groups))
 }

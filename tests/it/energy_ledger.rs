@@ -106,7 +106,7 @@ fn a_support_that_compresses_a_spring_puts_in_the_work_the_spring_holds() {
     let mut sim = Simulation::new(e, PoreSpringSet::default(), vec![m], c).unwrap();
     let push_steps = (0.01 / (0.1 * dt)).round() as u64;
     sim.run(push_steps);
-    sim.elements.motion[2] = Motion::FIXED;
+    sim.elements.motion.set(2, Motion::FIXED);
     sim.run(200_000);
     let l = ledger(&sim);
     let d = 0.1 * push_steps as f64 * dt;

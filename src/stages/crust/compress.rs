@@ -149,10 +149,13 @@ fn shrink(
             let (x0, z0, r0) = start[n];
             let m = m as usize;
             scene.sim.elements.radius[m] = r0 * s;
-            scene.sim.elements.motion[m] = Motion::Prescribed {
-                vx: -(x0 - xc) * shrink_rate,
-                vz: -(z0 - zc) * shrink_rate,
-            };
+            scene.sim.elements.motion.set(
+                m,
+                Motion::Prescribed {
+                    vx: -(x0 - xc) * shrink_rate,
+                    vz: -(z0 - zc) * shrink_rate,
+                },
+            );
         }
         scene.step()?;
         if k % every == 0 {
@@ -179,14 +182,17 @@ fn anchor_walls(scene: &mut Scene, all: &[u32], radii: impl Fn(usize) -> f64, p:
         e.inertia[m] = material.disc_inertia(e.radius[m]);
         e.vx[m] = 0.0;
         e.vz[m] = 0.0;
-        e.motion[m] = Motion::Anchored(Anchor {
-            x: e.x[m],
-            z: e.z[m],
-            vx: 0.0,
-            vz: 0.0,
-            stiffness: p.wall_stiffness,
-            damping: p.wall_damping,
-        });
+        e.motion.set(
+            m,
+            Motion::Anchored(Anchor {
+                x: e.x[m],
+                z: e.z[m],
+                vx: 0.0,
+                vz: 0.0,
+                stiffness: p.wall_stiffness,
+                damping: p.wall_damping,
+            }),
+        );
     }
 }
 

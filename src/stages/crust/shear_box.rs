@@ -17,7 +17,7 @@ use super::compress::WALLS;
 use crate::analysis::crust_fracture::{
     drops, events, histogram, power_law_exponent, principal_axis, ring_area,
 };
-use crate::kernel::{BreakEvent, Motion};
+use crate::kernel::{Anchor, BreakEvent, Motion};
 use crate::stages::params::{StageParams, parse_dynamic, positive};
 use crate::stages::plan::{Plan, PlanInput, check_speed, dynamic_base, num};
 use crate::stages::shared::scene::{Scene, crack_figures};
@@ -149,9 +149,9 @@ fn set_shear(
             Direction::Horizontal => (speed * (z - zc) / (z_hi - z_lo), 0.0),
             Direction::Vertical => (0.0, speed * (xc - x) / (x_hi - x_lo)),
         };
-        if let Motion::Anchored(a) = &mut scene.sim.elements.motion[m] {
-            a.vx = vx;
-            a.vz = vz;
+        if let Motion::Anchored(a) = scene.sim.elements.motion[m] {
+            let a = Anchor { vx, vz, ..a };
+            scene.sim.elements.motion.set(m, Motion::Anchored(a));
         } else {
             return Err(StageError::new(format!(
                 "shear-box: wall element {m} is not on a restoring spring (run compress first)"

@@ -129,12 +129,12 @@ pub(super) fn prepared(
         e.vx[m] = 0.0;
         e.vz[m] = 0.0;
         e.omega[m] = 0.0;
-        if let Motion::Prescribed { vx, vz } = &mut e.motion[m] {
-            *vx = 0.0;
-            *vz = 0.0;
-            if p.supports == Supports::Free {
-                e.motion[m] = Motion::Free;
-            }
+        if let Motion::Prescribed { .. } = e.motion[m] {
+            let held = match p.supports {
+                Supports::Free => Motion::Free,
+                _ => Motion::FIXED,
+            };
+            e.motion.set(m, held);
         }
     }
     sim.positions_changed();
@@ -180,7 +180,11 @@ pub(super) fn measure(
         (0.0, case.sign * p.amplitude)
     };
     for &m in &layout.column {
-        driven.sim.elements.motion[m as usize] = Motion::Prescribed { vx, vz };
+        driven
+            .sim
+            .elements
+            .motion
+            .set(m as usize, Motion::Prescribed { vx, vz });
     }
     let level = p.threshold() * p.amplitude;
     let t0 = driven.sim.time;

@@ -79,19 +79,25 @@ impl<'a> Drive<'a> {
         for &m in &self.supports {
             let m = m as usize;
             if let Motion::Prescribed { .. } = motion[m] {
-                motion[m] = Motion::Prescribed {
-                    vx: lateral(m),
-                    vz: 0.0,
-                };
+                motion.set(
+                    m,
+                    Motion::Prescribed {
+                        vx: lateral(m),
+                        vz: 0.0,
+                    },
+                );
             }
         }
         for &m in &self.driven {
             let (vx, vz) = self.along(v);
             let m = m as usize;
-            motion[m] = Motion::Prescribed {
-                vx: vx + lateral(m),
-                vz,
-            };
+            motion.set(
+                m,
+                Motion::Prescribed {
+                    vx: vx + lateral(m),
+                    vz,
+                },
+            );
         }
         for &m in &self.ends {
             let m = m as usize;
@@ -106,12 +112,13 @@ impl<'a> Drive<'a> {
                             .clamp(0.0, 1.0)
                     };
                     let (vx, vz) = self.along(v * share);
-                    scene.sim.elements.motion[m] = Motion::Prescribed {
+                    let drive = Motion::Prescribed {
                         vx: vx + lateral(m),
                         vz,
                     };
+                    scene.sim.elements.motion.set(m, drive);
                 }
-                EndColumns::Free => scene.sim.elements.motion[m] = Motion::Free,
+                EndColumns::Free => scene.sim.elements.motion.set(m, Motion::Free),
             }
         }
     }
