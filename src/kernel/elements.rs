@@ -83,9 +83,9 @@ pub struct ElementSet {
 
 /// How each element moves, with a byte per element that says whether it is free: the element
 /// pass reads four elements' bytes in one load to send them through the lanes, where their
-/// 56-byte `Motion`s took a tenth of a large model's memory traffic (cachegrind, case S). Read
-/// it as a slice of [`Motion`]s; change an element's through [`Motions::set`], which keeps its
-/// byte.
+/// 56-byte `Motion`s were about an eighth of a large model's misses to memory (cachegrind,
+/// case S). Read it as a slice of [`Motion`]s; change an element's through [`Motions::set`],
+/// which keeps its byte.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Motions {
     all: Vec<Motion>,
@@ -95,13 +95,13 @@ pub struct Motions {
 impl Motions {
     /// Adds an element's motion.
     pub fn push(&mut self, motion: Motion) {
-        self.free.push(u8::from(motion == Motion::Free));
+        self.free.push(u8::from(matches!(motion, Motion::Free)));
         self.all.push(motion);
     }
 
     /// Sets element `index`'s motion.
     pub fn set(&mut self, index: usize, motion: Motion) {
-        self.free[index] = u8::from(motion == Motion::Free);
+        self.free[index] = u8::from(matches!(motion, Motion::Free));
         self.all[index] = motion;
     }
 
