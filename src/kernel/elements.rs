@@ -95,13 +95,13 @@ pub struct Motions {
 impl Motions {
     /// Adds an element's motion.
     pub fn push(&mut self, motion: Motion) {
-        self.free.push(u8::from(matches!(motion, Motion::Free)));
+        self.free.push(u8::from(!motion.is_support()));
         self.all.push(motion);
     }
 
     /// Sets element `index`'s motion.
     pub fn set(&mut self, index: usize, motion: Motion) {
-        self.free[index] = u8::from(matches!(motion, Motion::Free));
+        self.free[index] = u8::from(!motion.is_support());
         self.all[index] = motion;
     }
 
