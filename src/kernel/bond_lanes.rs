@@ -10,7 +10,7 @@
 //! `tests/determinism.rs` compares a cracking model run with these lanes against the scalar
 //! code alone, every bit of the state and the ledger.
 
-use super::contact_lanes::{Energy4, Side, by_pair, element_contact, geometry};
+use super::contact_lanes::{Energy4, Side, element_contact, geometry};
 use super::lanes::{Avx, F4};
 use super::ledger_lanes::BondCarries;
 use super::material::PoreShear;
@@ -122,7 +122,7 @@ pub fn four_bonds<
     };
     let [x, z, f_s] = g.dashpot_carry(&e);
     Some(Four {
-        resultants: by_pair(g.resultants(normal, shear, moment_shear, &a, &b)),
+        resultants: avx.by_pair(g.resultants(normal, shear, moment_shear, &a, &b)),
         contact_shear: history.to_array(),
         cracked_shear,
         energy: e,

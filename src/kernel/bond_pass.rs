@@ -1,5 +1,5 @@
 //! The bond pass: every pore-spring pair evaluated once, in parallel, its element contact and
-//! its pore spring from one geometry, each pair writing its own slots of the pair-force buffer
+//! its pore spring from one geometry, each pair writing its own slot of the pair-force buffer
 //! (see `pair_pass.rs` for what the pair passes share). Where the processor has AVX2 the pairs
 //! go four at a time through `bond_lanes.rs`, with the same bits.
 
@@ -9,19 +9,20 @@ use rayon::prelude::*;
 use super::bond_lanes::four_bonds;
 use super::contact_law::element_contact;
 use super::energy::{BLOCK, PairEnergy, PairSums};
+use super::gather::PairSlot;
 use super::isa::Isa;
 #[cfg(target_arch = "x86_64")]
 use super::lanes::Avx;
 use super::ledger_lanes::{BlockSums, BondCarries, BondFlags};
 use super::packing::{BondRest, PairInputs};
-use super::pair_pass::{geometry, write_halves};
+use super::pair_pass::geometry;
 use super::pore_law::{BreakCause, PoreState, pore_spring, shear_strain};
 use super::pore_springs::PoreSpringSet;
 use super::strength::StrengthScale;
 use super::tasks::{MIN_PAIRS_PER_TASK, chunk_len};
 
 /// Pore-spring pairs: the element contact of the bonded pair and its pore spring from one
-/// geometry. Writes the half-slots `out[2k]` (on i) and `out[2k + 1]` (on j) and returns the
+/// geometry. Writes the slots `out[k]` ([`PairSlot`]) and returns the
 /// number of pore springs that cracked in this step and the number of pairs computed in lanes. `ENERGY` true adds the pairs' shares of
 /// the ledger into `sums` (one per [`BLOCK`] of pairs) and keeps in `carry` what the next step
 /// needs of each.
@@ -41,7 +42,7 @@ pub fn bond_pass<
     input: &PairInputs,
     rest: &[BondRest],
     pores: &mut PoreSpringSet,
-    out: &mut [[f64; 3]],
+    out: &mut [PairSlot],
     carry: &mut [BondCarries],
     sums: &mut [PairSums],
 ) -> (u32, u32) {
@@ -75,7 +76,7 @@ pub fn bond_pass<
         break_shear_force.par_chunks_mut(c),
         cracked_shear_force.par_chunks_mut(c),
         contact_shear_force.par_chunks_mut(c),
-        out.par_chunks_mut(2 * c),
+        out.par_chunks_mut(c),
         carry.par_chunks_mut(c / 4),
         sums.par_chunks_mut(c / BLOCK),
     )
@@ -101,7 +102,7 @@ pub fn bond_pass<
                     break_shear: &mut shear[..n],
                     cracked: &mut cracked[..n],
                     contact_shear: &mut contact_shear[..n],
-                    out: &mut out[..2 * n],
+                    out: &mut out[..n],
                     carry: &mut carry[..n.div_ceil(4)],
                     sums: BlockSums::new(sums, n),
                     strength,
@@ -122,8 +123,8 @@ pub fn bond_pass<
         .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
 }
 
-/// One rayon task's pore-spring pairs: every slice has the chunk's length (`out` twice it,
-/// `carry` a group per four, `strength` it or none), so that indexing by a pair of the chunk
+/// One rayon task's pore-spring pairs: every slice has the chunk's length (`carry` a group
+/// per four, `strength` it or none), so that indexing by a pair of the chunk
 /// needs no further check.
 struct BondChunk<'s> {
     rest: &'s [BondRest],
@@ -134,7 +135,7 @@ struct BondChunk<'s> {
     break_shear: &'s mut [f64],
     cracked: &'s mut [f64],
     contact_shear: &'s mut [f64],
-    out: &'s mut [[f64; 3]],
+    out: &'s mut [PairSlot],
     carry: &'s mut [BondCarries],
     sums: BlockSums<'s>,
     strength: &'s [StrengthScale],
@@ -174,7 +175,7 @@ impl BondChunk<'_> {
                 self.contact_shear.len()
             ])
             .all(|len| len == n)
-                && self.out.len() == 2 * n
+                && self.out.len() == n
                 && self.carry.len() == n.div_ceil(4)
                 && (self.strength.is_empty() || self.strength.len() == n),
             "a chunk's slices have its length"
@@ -309,7 +310,7 @@ impl BondChunk<'_> {
             self.sums.add(k, &energy);
         }
         let r = g.resultants_split(normal, shear, moment_shear, a.radius, b.radius);
-        write_halves(&mut self.out[2 * k..2 * k + 2], r);
+        self.out[k] = r;
         broke
     }
 
@@ -348,13 +349,8 @@ impl BondChunk<'_> {
         ) else {
             return false;
         };
-        // The group's slices cut once, so that the four lanes' stores need no checks.
-        let contact_shear = &mut self.contact_shear[k..k + 4];
-        let out = &mut self.out[2 * k..2 * k + 8];
-        for l in 0..4 {
-            contact_shear[l] = four.contact_shear[l];
-            write_halves(&mut out[2 * l..2 * l + 2], four.resultants[l]);
-        }
+        self.contact_shear[k..k + 4].copy_from_slice(&four.contact_shear);
+        self.out[k..k + 4].copy_from_slice(&four.resultants);
         if let Some(cracked) = four.cracked_shear {
             self.cracked[k..k + 4].copy_from_slice(&cracked);
         }

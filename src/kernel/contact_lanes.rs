@@ -82,13 +82,6 @@ impl Energy4 {
     }
 }
 
-/// Four pairs' values as four arrays of pairs: `rows[f][l]` to `[l][f]`.
-#[inline(always)]
-pub(super) fn by_pair<const N: usize>(rows: [F4; N]) -> [[f64; N]; 4] {
-    let rows = rows.map(F4::to_array);
-    std::array::from_fn(|l| std::array::from_fn(|f| rows[f][l]))
-}
-
 /// The four elements on one side of four pairs.
 pub(super) struct Side {
     pub(super) x: F4,
@@ -277,7 +270,7 @@ pub fn four_contacts<
         [zero; 3]
     };
     Some(FourContacts {
-        resultants: by_pair(g.resultants(normal, shear, shear, &a, &b)),
+        resultants: avx.by_pair(g.resultants(normal, shear, shear, &a, &b)),
         history: history.to_array(),
         energy: e,
         carry,

@@ -10,7 +10,7 @@ use super::element_lanes;
 use super::element_shares::{StepConstants, free_shares};
 use super::elements::{ElementSet, Motion};
 use super::energy::{BLOCK, ElementEnergy};
-use super::gather::GatherList;
+use super::gather::{GatherList, PairSlot};
 use super::integrators::advance;
 use super::isa::Isa;
 #[cfg(target_arch = "x86_64")]
@@ -31,8 +31,8 @@ impl ElementInputs<'_> {
 
 /// What the element pass reads besides the elements.
 pub struct ElementInputs<'a> {
-    /// Half-slots from the pair pass: [FX, FZ, M] of one pair on one of its elements.
-    pub pair_force: &'a [[f64; 3]],
+    /// The pair passes' slots: one per pair, [FX_i, FZ_i, M_i, M_j].
+    pub pair_force: &'a [PairSlot],
     /// Which slots each element sums.
     pub gather: &'a GatherList,
     /// Positions at the last neighbour build.
@@ -331,7 +331,7 @@ mod tests {
     /// 1,037 elements (a last block of 13, a last group of one), most free and some supports
     /// and anchored elements among them, some of them changed after they were added, with
     /// random state and pair slots.
-    fn scene() -> (ElementSet, Vec<[f64; 3]>, GatherList) {
+    fn scene() -> (ElementSet, Vec<PairSlot>, GatherList) {
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
         let mut r = move || {
             // splitmix64, to [-1, 1)
@@ -371,17 +371,19 @@ mod tests {
             (e.phi[k], e.vx[k], e.vz[k], e.omega[k]) = (r(), 10.0 * r(), 10.0 * r(), r());
             (e.step_dx[k], e.step_dz[k], e.step_dphi[k]) = (1e-3 * r(), 1e-3 * r(), 1e-4 * r());
         }
-        let slots: Vec<[f64; 3]> = (0..3_000)
-            .map(|_| [1e8 * r(), 1e8 * r(), 1e7 * r()])
+        let slots: Vec<PairSlot> = (0..1_500)
+            .map(|_| [1e8 * r(), 1e8 * r(), 1e7 * r(), 1e7 * r()])
             .collect();
         let (mut offsets, mut entries) = (vec![0], Vec::new());
         for _ in 0..e.len() {
             for _ in 0..((r() + 1.0) * 3.5) as usize {
-                entries.push(((r() + 1.0) * 1_499.9) as u32);
+                // a slot of the 1,500 and a side
+                let half = ((r() + 1.0) * 1_499.9) as u32;
+                entries.push(4 * (half >> 1) + (half & 1));
             }
             offsets.push(entries.len() as u32);
         }
-        (e, slots, GatherList::new(offsets, entries, 3_000))
+        (e, slots, GatherList::new(offsets, entries, 1_500))
     }
 
     type Outcome = (ElementSet, Vec<[f64; 3]>, Vec<ElementEnergy>, f64);

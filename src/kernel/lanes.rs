@@ -73,6 +73,13 @@ impl Avx {
         }
     }
 
+    /// Four fields of four pairs, `rows[f][l]`, as four records `[l][f]`: the transposition
+    /// of [`Avx::bond_rest`]'s loads, for four 32-byte stores.
+    #[inline(always)]
+    pub fn by_pair(self, rows: [F4; 4]) -> [[f64; 4]; 4] {
+        transpose(self, rows.map(|r| r.0)).map(F4::to_array)
+    }
+
     /// Lane l is `v[l]`: one 32-byte load.
     #[inline(always)]
     pub fn load(self, v: &[f64; 4]) -> F4 {

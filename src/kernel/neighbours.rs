@@ -187,12 +187,13 @@ impl Neighbours {
         let mut fill = offsets.clone();
         let mut entries = vec![0u32; offsets[n] as usize];
         for (slot, (&i, &j)) in pairs() {
-            entries[fill[i as usize] as usize] = (slot as u32) << 1;
+            let at = u32::try_from(4 * slot).expect("fewer than 2^30 pairs");
+            entries[fill[i as usize] as usize] = at;
             fill[i as usize] += 1;
-            entries[fill[j as usize] as usize] = ((slot as u32) << 1) | 1;
+            entries[fill[j as usize] as usize] = at | 1;
             fill[j as usize] += 1;
         }
-        let half_slots = 2 * (pores.len() + self.contacts.len());
-        self.gather = GatherList::new(offsets, entries, half_slots);
+        let slots = pores.len() + self.contacts.len();
+        self.gather = GatherList::new(offsets, entries, slots);
     }
 }

@@ -1,5 +1,6 @@
 //! The pair passes: every pore-spring pair (`bond_pass.rs`) and every contact candidate (here)
-//! evaluated once, in parallel, each writing its own slot of the pair-force buffer. Nothing is
+//! evaluated once, in parallel, each writing its own slot of the pair-force buffer
+//! ([`PairSlot`]). Nothing is
 //! summed here, so the passes are deterministic for any thread count; `element_pass.rs` sums
 //! each element's slots in a fixed order. This file also holds what both passes share.
 //!
@@ -13,6 +14,7 @@ use rayon::prelude::*;
 use super::contact_lanes::four_contacts;
 use super::contact_law::{PairGeometry, element_contact};
 use super::energy::{BLOCK, PairEnergy, PairSums};
+use super::gather::PairSlot;
 use super::isa::Isa;
 #[cfg(target_arch = "x86_64")]
 use super::lanes::Avx;
@@ -34,21 +36,13 @@ macro_rules! dispatch {
 }
 pub(crate) use dispatch;
 
-/// Writes a pair's resultants [FX_i, FZ_i, M_i, M_j] as its two half-slots: [FX, FZ, M] on i
-/// and on j (Newton's third law: the force on j is exactly the negated force on i).
-#[inline(always)]
-pub(super) fn write_halves(out: &mut [[f64; 3]], r: [f64; 4]) {
-    out[0] = [r[0], r[1], r[2]];
-    out[1] = [-r[0], -r[1], r[3]];
-}
-
 #[inline(always)]
 pub(super) fn geometry<const ROT: bool>(a: &Kinematics, b: &Kinematics) -> PairGeometry {
     let rotation = if ROT { a.r_dphi + b.r_dphi } else { 0.0 };
     PairGeometry::new(b.x - a.x, b.z - a.z, a.dx - b.dx, a.dz - b.dz, rotation)
 }
 
-/// Contact candidates without a pore spring. Writes the half-slots `out[2c]`, `out[2c + 1]`;
+/// Contact candidates without a pore spring. Writes the slots `out[c]`;
 /// `ENERGY` as for `bond_pass::bond_pass`. Where the processor has AVX2 the candidates go four
 /// at a time through `contact_lanes.rs` (the same bits).
 pub fn contact_pass<
@@ -59,7 +53,7 @@ pub fn contact_pass<
 >(
     input: &PairInputs,
     contacts: &mut ContactList,
-    out: &mut [[f64; 3]],
+    out: &mut [PairSlot],
     carry: &mut [DashpotCarries],
     sums: &mut [PairSums],
 ) -> u32 {
@@ -76,7 +70,7 @@ pub fn contact_pass<
         ci.par_chunks(c),
         cj.par_chunks(c),
         shear_force.par_chunks_mut(c),
-        out.par_chunks_mut(2 * c),
+        out.par_chunks_mut(c),
         carry.par_chunks_mut(c / 4),
         sums.par_chunks_mut(c / BLOCK),
     )
@@ -87,7 +81,7 @@ pub fn contact_pass<
                 i,
                 j: &j[..n],
                 history: &mut history[..n],
-                out: &mut out[..2 * n],
+                out: &mut out[..n],
                 carry: &mut carry[..n.div_ceil(4)],
                 sums: BlockSums::new(sums, n),
             };
@@ -106,13 +100,13 @@ pub fn contact_pass<
         .sum()
 }
 
-/// One rayon task's contact candidates, every slice of the chunk's length (`out` twice it,
-/// `carry` a group per four).
+/// One rayon task's contact candidates, every slice of the chunk's length (`carry` a group
+/// per four).
 struct ContactChunk<'s> {
     i: &'s [u32],
     j: &'s [u32],
     history: &'s mut [f64],
-    out: &'s mut [[f64; 3]],
+    out: &'s mut [PairSlot],
     carry: &'s mut [DashpotCarries],
     sums: BlockSums<'s>,
 }
@@ -191,7 +185,7 @@ impl ContactChunk<'_> {
             self.sums.add(k, &energy);
         }
         let r = g.resultants(normal, shear, a.radius, b.radius);
-        write_halves(&mut self.out[2 * k..2 * k + 2], r);
+        self.out[k] = r;
     }
 
     /// Candidates `k..k + 4` in lanes (`contact_lanes.rs`): writes them and returns true, or
@@ -222,13 +216,8 @@ impl ContactChunk<'_> {
         ) else {
             return false;
         };
-        // The group's slices cut once, so that the four lanes' stores need no checks.
-        let history = &mut self.history[k..k + 4];
-        let out = &mut self.out[2 * k..2 * k + 8];
-        for l in 0..4 {
-            history[l] = four.history[l];
-            write_halves(&mut out[2 * l..2 * l + 2], four.resultants[l]);
-        }
+        self.history[k..k + 4].copy_from_slice(&four.history);
+        self.out[k..k + 4].copy_from_slice(&four.resultants);
         if ENERGY {
             if CONTACT_DASHPOT {
                 let [x, z, shear] = four.carry;

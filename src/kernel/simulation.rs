@@ -1,8 +1,8 @@
 //! The model and its time step: [`Simulation::step`] is the EDEM cycle of paper 2.2-2.3.
 //!
-//! Determinism: the pair pass evaluates each pair once into its own two half-slots (the force on
-//! i and, negated, on j); the element pass sums each element's half-slots in a fixed order (pore springs by index, then contacts by index); the
-//! only reductions across threads are a maximum and an integer count, which do not depend on
+//! Determinism: the pair pass evaluates each pair once into its own slot (the force on i, which
+//! j takes negated, and both moments); the element pass sums each element's sides of the slots
+//! in a fixed order (pore springs by index, then contacts by index); the only reductions across threads are a maximum and an integer count, which do not depend on
 //! order. A step therefore gives the same bits on any number of threads.
 
 use super::bond_pass::bond_pass;
@@ -11,6 +11,7 @@ use super::element_pass::{ElementInputs, element_pass};
 use super::elements::ElementSet;
 use super::energy::{BLOCK, DashpotCarry, ElementEnergy, EnergyLedger, PairSums};
 pub use super::error::KernelError;
+use super::gather::PairSlot;
 use super::integrators::Integrator;
 use super::isa::Isa;
 use super::ledger_lanes::{BondCarries, DashpotCarries, resize_groups};
@@ -140,7 +141,7 @@ pub struct Simulation {
     /// Each element's pair resultant [FX, FZ, M] of the last step (2.2.13 without gravity and
     /// anchors): the reactions of support elements.
     pub force: Vec<[f64; 3]>,
-    pair_force: Vec<[f64; 3]>,
+    pair_force: Vec<PairSlot>,
     kinematics: Vec<Kinematics>,
     bond_rest: Vec<BondRest>,
     contact_table: Vec<ContactConstants>,
@@ -499,8 +500,8 @@ impl Simulation {
         pack_kinematics(&self.elements, &mut self.kinematics, self.isa, threads);
         self.ran = self.ran.or(fx);
         let (nb, nc) = (self.pore_springs.len(), self.neighbours.contacts.len());
-        self.pair_force.resize(2 * (nb + nc), [0.0; 3]);
-        let (bond_out, contact_out) = self.pair_force.split_at_mut(2 * nb);
+        self.pair_force.resize(nb + nc, [0.0; 4]);
+        let (bond_out, contact_out) = self.pair_force.split_at_mut(nb);
         // Sized always, so that the passes zip evenly; written only by the ledger's passes. A
         // pore spring set since the last step has no known strain.
         resize_groups(&mut self.bond_carry, nb);
