@@ -73,6 +73,40 @@ impl Avx {
         }
     }
 
+    /// Four kinematics records from four elements' arrays `[x, z, dx, dz, dphi, radius, phi]`
+    /// and divisions (`kinematics_pass::pack_kinematics`, the same products, so the same bits): the
+    /// columns transposed into the records' two 32-byte halves, eight stores in place of 32
+    /// scalar ones. The four bytes after the division are written as zero.
+    #[inline(always)]
+    pub fn pack_kinematics(
+        self,
+        out: &mut [Kinematics; 4],
+        f: [&[f64; 4]; 7],
+        division: &[u32; 4],
+    ) {
+        let [x, z, dx, dz, dphi, radius, phi] = f;
+        let (x, z, dx, dz) = (self.load(x), self.load(z), self.load(dx), self.load(dz));
+        let (dphi, radius, phi) = (self.load(dphi), self.load(radius), self.load(phi));
+        // SAFETY: the division load reads the 16 bytes of `division`; each record's stores
+        // lie in its 64 bytes: seven f64 fields, the u32 division and its four bytes of
+        // padding (the asserts after this impl).
+        unsafe {
+            let division = _mm256_castsi256_pd(_mm256_cvtepu32_epi64(_mm_loadu_si128(
+                division.as_ptr().cast(),
+            )));
+            let head = transpose(self, [x.0, z.0, dx.0, dz.0]);
+            let tail = transpose(
+                self,
+                [(radius * dphi).0, radius.0, (radius * phi).0, division],
+            );
+            for (l, record) in out.iter_mut().enumerate() {
+                let at = (record as *mut Kinematics).cast::<f64>();
+                _mm256_storeu_pd(at, head[l].0);
+                _mm256_storeu_pd(at.add(4), tail[l].0);
+            }
+        }
+    }
+
     /// Four fields of four pairs, `rows[f][l]`, as four records `[l][f]`: the transposition
     /// of [`Avx::bond_rest`]'s loads, for four 32-byte stores.
     #[inline(always)]
@@ -132,6 +166,9 @@ const _: () = {
     assert!(offset_of!(Kinematics, dx) == 16 && offset_of!(Kinematics, dz) == 24);
     assert!(offset_of!(Kinematics, r_dphi) == 32 && offset_of!(Kinematics, radius) == 40);
     assert!(offset_of!(Kinematics, r_phi) == 48 && size_of::<Kinematics>() >= 56);
+    // and `Avx::pack_kinematics` writes: the division at 56, little-endian, in 64 bytes
+    assert!(offset_of!(Kinematics, division) == 56 && size_of::<Kinematics>() == 64);
+    assert!(cfg!(target_endian = "little"));
     assert!(offset_of!(BondRest, length) == 8 && offset_of!(BondRest, dx) == 16);
     assert!(offset_of!(BondRest, dz) == 24 && offset_of!(BondRest, rotation) == 32);
     assert!(size_of::<BondRest>() >= 40);

@@ -22,6 +22,7 @@ pub mod gather;
 pub mod guards;
 pub mod integrators;
 pub mod isa;
+pub mod kinematics_pass;
 #[cfg(target_arch = "x86_64")]
 pub mod lanes;
 pub mod lattice;

@@ -1,15 +1,12 @@
 //! What the pair passes read: the step's inputs ([`PairInputs`]) and the records packed from the
-//! struct-of-arrays sets, one per element (its kinematics, rebuilt at every step) and one per
-//! pore spring (its fixed rest data, rebuilt when the springs change).
+//! struct-of-arrays sets, one per element (its kinematics, rebuilt at every step by
+//! `kinematics_pass.rs`) and one per pore spring (its fixed rest data, rebuilt when the springs
+//! change).
 
-use rayon::prelude::*;
-
-use super::elements::ElementSet;
 use super::isa::Isa;
 use super::material::ContactConstants;
 use super::pore_law::PoreConstants;
 use super::pore_springs::PoreSpringSet;
-use super::tasks::{MIN_ELEMENTS_PER_TASK, chunk_len};
 
 /// What the pair passes read.
 pub struct PairInputs<'a> {
@@ -69,46 +66,6 @@ pub struct Kinematics {
     pub r_phi: f64,
     /// Division.
     pub division: u32,
-}
-
-/// Packs the element arrays into `out` (see [`Kinematics`]), the loop compiled for `isa`, split
-/// into tasks as the element pass is ([`chunk_len`]).
-pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa, threads: usize) {
-    out.resize(e.len(), Kinematics::default());
-    let c = chunk_len(e.len(), MIN_ELEMENTS_PER_TASK, threads);
-    out.par_chunks_mut(c).enumerate().for_each(|(chunk, out)| {
-        isa.run(
-            #[inline(always)]
-            || {
-                let (first, n) = (chunk * c, out.len());
-                let range = first..first + n;
-                let (x, z, dx, dz) = (
-                    &e.x[range.clone()],
-                    &e.z[range.clone()],
-                    &e.step_dx[range.clone()],
-                    &e.step_dz[range.clone()],
-                );
-                let (dphi, radius, phi, division) = (
-                    &e.step_dphi[range.clone()],
-                    &e.radius[range.clone()],
-                    &e.phi[range.clone()],
-                    &e.division[range],
-                );
-                for (l, k) in out.iter_mut().enumerate() {
-                    *k = Kinematics {
-                        x: x[l],
-                        z: z[l],
-                        dx: dx[l],
-                        dz: dz[l],
-                        r_dphi: radius[l] * dphi[l],
-                        radius: radius[l],
-                        r_phi: radius[l] * phi[l],
-                        division: division[l],
-                    };
-                }
-            },
-        )
-    });
 }
 
 /// The fixed data of one pore spring, packed: the pair and its rest configuration (2.4.3).
