@@ -22,10 +22,10 @@ use super::strength::StrengthScale;
 use super::tasks::{MIN_PAIRS_PER_TASK, chunk_len};
 
 /// Pore-spring pairs: the element contact of the bonded pair and its pore spring from one
-/// geometry. Writes the slots `out[k]` ([`PairSlot`]) and returns the
-/// number of pore springs that cracked in this step and the number of pairs computed in lanes. `ENERGY` true adds the pairs' shares of
-/// the ledger into `sums` (one per [`BLOCK`] of pairs) and keeps in `carry` what the next step
-/// needs of each.
+/// geometry. Writes the slots `out[k]` ([`PairSlot`]) and returns the number of pore springs
+/// that cracked in this step and the number of pairs computed in lanes. `ENERGY` true adds the
+/// pairs' shares of the ledger into `sums` (one per [`BLOCK`] of pairs) and keeps in `carry`
+/// what the next step needs of each.
 ///
 /// With [`Isa::Avx2`] the pairs go four at a time through `bond_lanes.rs` (the same bits),
 /// and a group that needs more than the common step goes through the scalar code, as every

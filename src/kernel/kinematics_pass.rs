@@ -17,6 +17,9 @@ use super::tasks::{MIN_ELEMENTS_PER_TASK, chunk_len};
 pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa, threads: usize) {
     out.resize(e.len(), Kinematics::default());
     let c = chunk_len(e.len(), MIN_ELEMENTS_PER_TASK, threads);
+    // four elements at a time where the processor has AVX2
+    #[cfg(target_arch = "x86_64")]
+    let lanes = (isa == Isa::Avx2).then(Avx::detect).flatten();
     out.par_chunks_mut(c).enumerate().for_each(|(chunk, out)| {
         isa.run(
             #[inline(always)]
@@ -37,7 +40,7 @@ pub fn pack_kinematics(e: &ElementSet, out: &mut Vec<Kinematics>, isa: Isa, thre
                 );
                 let mut start = 0;
                 #[cfg(target_arch = "x86_64")]
-                if let Some(avx) = (isa == Isa::Avx2).then(Avx::detect).flatten() {
+                if let Some(avx) = lanes {
                     for (g, k) in out.chunks_exact_mut(4).enumerate() {
                         let l = 4 * g;
                         let columns = [

@@ -1,8 +1,7 @@
 //! The pair passes: every pore-spring pair (`bond_pass.rs`) and every contact candidate (here)
 //! evaluated once, in parallel, each writing its own slot of the pair-force buffer
-//! ([`PairSlot`]). Nothing is
-//! summed here, so the passes are deterministic for any thread count; `element_pass.rs` sums
-//! each element's slots in a fixed order. This file also holds what both passes share.
+//! ([`PairSlot`]). Nothing is summed here, so the passes are deterministic for any thread
+//! count; `element_pass.rs` sums each element's sides of the slots in a fixed order. This file also holds what both passes share.
 //!
 //! Each pass is specialised at compile time on the per-pair effects (friction, contact
 //! dashpots, pore springs, pore dashpots, rotation): a disabled effect is not in the loop that

@@ -2,8 +2,9 @@
 //!
 //! Determinism: the pair pass evaluates each pair once into its own slot (the force on i, which
 //! j takes negated, and both moments); the element pass sums each element's sides of the slots
-//! in a fixed order (pore springs by index, then contacts by index); the only reductions across threads are a maximum and an integer count, which do not depend on
-//! order. A step therefore gives the same bits on any number of threads.
+//! in a fixed order (pore springs by index, then contacts by index); the only reductions across
+//! threads are a maximum and an integer count, which do not depend on order. A step therefore
+//! gives the same bits on any number of threads.
 
 use super::bond_pass::bond_pass;
 use super::effects::Effects;
